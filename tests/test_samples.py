@@ -40,6 +40,29 @@ def test_circular_diameter_follows_from_the_area_as_it_must(sample_1000):
     assert got["circular_diameter_um"]["mean"] == pytest.approx(implied, rel=0.03)
 
 
+def test_matching_the_circular_diameter_instead_meets_its_statistics():
+    """--match circular_diameter, N = 1000, from the written vertices: D mean within 3 %, sd within
+    10 %, roundness and thickness as for the default; the area mean then follows from D as
+    E[A] = pi/4 (mean_D^2 + sd_D^2) for the generated D (within 1 %), 13 % below the measured
+    area mean -- the measured set is inconsistent, so the user picks which size to honour."""
+    stats = powder.PowderStats.from_toml(datafiles.POWDER)
+    sample = powder.generate(1000, seed=2024, match="circular_diameter")
+    assert sample["matched"] == "circular_diameter"
+    got = powder.measured_statistics(sample)
+    d = got["circular_diameter_um"]
+    assert d["mean"] == pytest.approx(stats.diameter_mean, rel=0.03)
+    assert d["sd"] == pytest.approx(stats.diameter_sd, rel=0.10)
+    assert got["roundness"]["mean"] == pytest.approx(stats.roundness_mean, rel=0.03)
+    assert got["roundness"]["sd"] == pytest.approx(stats.roundness_sd, rel=0.10)
+    assert got["thickness_um"]["mean"] == pytest.approx(stats.thickness_mean, rel=0.05)
+    n = len(d["values"])
+    from_d = 0.25 * math.pi * (d["mean"] ** 2 + d["sd"] ** 2 * (n - 1) / n)
+    assert got["area_um2"]["mean"] == pytest.approx(from_d, rel=0.01)
+    assert got["area_um2"]["mean"] < 0.9 * stats.area_mean
+    with pytest.raises(ValueError, match="allowed values are area, circular_diameter"):
+        powder.generate(10, seed=1, match="diameter")
+
+
 def test_pieces_are_convex_closed_and_carry_the_mass(sample_1000):
     for p in sample_1000["particles"][:200]:
         volume = 0.0

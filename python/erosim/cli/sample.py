@@ -27,6 +27,10 @@ def add_parser(sub):
     p.add_argument("--mesh", help="STL or OBJ file for 'polyhedron' (OBJ groups are convex pieces)")
     p.add_argument("--scale-um", type=float, default=1.0, help="mesh units in micrometres")
     p.add_argument("--report", action="store_true", help="compare with the measured distributions")
+    p.add_argument("--match", choices=list(powder.MATCHES), default="area",
+                   help="alumina: the measured size distribution to follow, the in-plane area (default, "
+                        "it sets the mass) or the circular diameter; both cannot be met when the measured "
+                        "statistics disagree (see --report)")
 
 
 def main(args) -> int:
@@ -34,7 +38,8 @@ def main(args) -> int:
         raise ValueError(f"-n {args.n}: the number of particles must be in [1, 1000000]")
     if args.kind == "alumina":
         stats = powder.PowderStats.from_toml(args.powder)
-        sample = powder.generate(args.n, args.seed, stats, density=args.density or powder.ALUMINA_DENSITY)
+        sample = powder.generate(args.n, args.seed, stats, density=args.density or powder.ALUMINA_DENSITY,
+                                 match=args.match)
     else:
         density = args.density or 7800.0
         if args.kind == "rhomboid":
@@ -88,11 +93,14 @@ def powder_report(sample: dict, stats: powder.PowderStats, png: Path) -> dict:
                      "sd_error_percent": 100 * (got[name]["sd"] / sd - 1),
                      "ks_statistic": float(ks.statistic), "ks_pvalue": float(ks.pvalue)}
     implied = powder.implied_circular_diameter(stats.area_mean, stats.area_sd)
+    matched = sample.get("matched", "area")
+    follows = ("matches the area (which sets the mass) and reports D" if matched == "area" else
+               "matches the circular diameter (--match circular_diameter) and reports the area")
     note = (f"D = 2 sqrt(A/pi) per particle: the measured area distribution implies a mean circular diameter of "
-            f"{implied:.1f} um, not the measured {stats.diameter_mean:.1f} um, so both cannot be met; the generator "
-            "matches the area (which sets the mass) and reports D")
+            f"{implied:.1f} um, not the measured {stats.diameter_mean:.1f} um, so both cannot be met; this sample "
+            + follows)
     _plot(got, reference, png)
-    return {"n": len(sample["particles"]), "seed": sample["seed"], "quantities": out, "note": note,
+    return {"n": len(sample["particles"]), "seed": sample["seed"], "matched": matched, "quantities": out, "note": note,
             "figure": str(png)}
 
 

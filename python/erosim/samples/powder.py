@@ -9,8 +9,11 @@ a uniformly random 3D orientation.  Concave quadrilaterals are split into two co
 Every statistic reported is computed from the written vertices, not from the drawn targets.
 Area and circular diameter are tied by D = 2 sqrt(A/pi) for every particle, so their measured
 means cannot both be met unless the measured statistics agree with each other
-(:func:`implied_circular_diameter` says what the areas imply); the generator matches the
-measured area distribution, which sets the mass, and reports the circular diameter that follows.
+(:func:`implied_circular_diameter` says what the areas imply).  By default the generator matches
+the measured area distribution, which sets the mass, and reports the circular diameter that
+follows; ``match="circular_diameter"`` matches the diameter distribution instead (the areas then
+follow from D and miss their measured mean).  The 150 um alumina data are such a case: their
+areas imply a mean D of about 190 um against the measured 172 um.
 """
 
 from __future__ import annotations
@@ -76,7 +79,31 @@ def _simple_positive(q: np.ndarray) -> np.ndarray:
     return ~crossing(v[0], v[1], v[2], v[3]) & ~crossing(v[1], v[2], v[3], v[0]) & (area2 > 0.0)
 
 
-def _candidate_pool(rng, stats: PowderStats, m: int, tries: int = 64) -> tuple[np.ndarray, np.ndarray]:
+MATCHES = ("area", "circular_diameter")
+
+
+def _area_range(stats: PowderStats, match: str) -> tuple[float, float]:
+    """Areas the candidate pool spans: the measured mean +- 3.5 sd of the matched quantity."""
+    lo = max(0.05 * stats.area_mean, stats.area_mean - 3.5 * stats.area_sd)
+    hi = stats.area_mean + 3.5 * stats.area_sd
+    if match == "circular_diameter":
+        d_lo = max(0.0, stats.diameter_mean - 3.5 * stats.diameter_sd)
+        lo = max(0.05 * stats.area_mean, 0.25 * math.pi * d_lo ** 2)
+        hi = 0.25 * math.pi * (stats.diameter_mean + 3.5 * stats.diameter_sd) ** 2
+    return lo, hi
+
+
+def _target_density(areas: np.ndarray, stats: PowderStats, match: str) -> np.ndarray:
+    """Measured density (unnormalised) at each area: the area Gaussian, or the circular-diameter
+    Gaussian carried over to areas (D = 2 sqrt(A/pi), so p_A = p_D(D) dD/dA = p_D / sqrt(pi A))."""
+    if match == "area":
+        return np.exp(-0.5 * ((areas - stats.area_mean) / stats.area_sd) ** 2)
+    d = 2.0 * np.sqrt(areas / math.pi)
+    return np.exp(-0.5 * ((d - stats.diameter_mean) / stats.diameter_sd) ** 2) / np.sqrt(math.pi * areas)
+
+
+def _candidate_pool(rng, stats: PowderStats, m: int, tries: int = 64,
+                    area_range: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """m (area, outer diameter) pairs, each given up to `tries` placements of the reference
     construction; returns the first valid quadrilateral of each pair that has one (k x 4 x 2,
     centred, counter-clockwise) and its drawn area.
@@ -84,8 +111,8 @@ def _candidate_pool(rng, stats: PowderStats, m: int, tries: int = 64) -> tuple[n
     Areas are drawn uniformly over the measured range (mean +- 3.5 sd, above 5 % of the mean) so
     that the tail of large areas, which fits its enclosing circle rarely, is tried as often as
     the centre; :func:`generate` then re-weights the pool to the measured Gaussian."""
-    lo = max(0.05 * stats.area_mean, stats.area_mean - 3.5 * stats.area_sd)
-    area = rng.uniform(lo, stats.area_mean + 3.5 * stats.area_sd, m)
+    lo, hi = area_range or _area_range(stats, "area")
+    area = rng.uniform(lo, hi, m)
     # the enclosing circle comes from the measured outer-diameter Gaussian, but is never smaller
     # than a circle of 1.6 times the particle's area: random vertices practically never fill more
     # of their circle, so without the floor the large areas of the measured tail would not occur
@@ -117,14 +144,20 @@ def _candidate_pool(rng, stats: PowderStats, m: int, tries: int = 64) -> tuple[n
     return q - q.mean(axis=1, keepdims=True), area[has]
 
 
-def generate(n: int, seed: int, stats: PowderStats | None = None, density: float = ALUMINA_DENSITY) -> dict:
+def generate(n: int, seed: int, stats: PowderStats | None = None, density: float = ALUMINA_DENSITY,
+             match: str = "area") -> dict:
     """A sample of n particles; the dict is what `erosim sample` writes as JSON (micrometres).
 
     A pool of candidates from the reference construction is re-sampled (importance weights on
     the area) into the roundness-bin quotas of the measured histogram, so that the accepted
     areas follow the measured Gaussian and the roundness the histogram.  Large areas are rare in
     the pool, so the re-sampling draws with replacement: a rare outline may appear more than once
-    (about 7 % of 1000 particles), always with its own thickness and orientation."""
+    (about 7 % of 1000 particles), always with its own thickness and orientation.
+
+    ``match`` names the measured size distribution the sample follows: "area" (default) or
+    "circular_diameter"; both cannot be met when the measured statistics disagree."""
+    if match not in MATCHES:
+        raise ValueError(f"match = {match!r}: allowed values are {', '.join(MATCHES)}")
     if n < 1:
         raise ValueError(f"n = {n}: a sample needs at least one particle")
     stats = stats or PowderStats.from_toml()
@@ -134,12 +167,12 @@ def generate(n: int, seed: int, stats: PowderStats | None = None, density: float
     while quota.sum() != n:                          # largest bins absorb the rounding
         k = int(np.argmax([c for _, _, c in stats.roundness_bins]))
         quota[k] += 1 if quota.sum() < n else -1
-    quads, _ = _candidate_pool(rng, stats, max(40000, 80 * n))
+    quads, _ = _candidate_pool(rng, stats, max(40000, 80 * n), area_range=_area_range(stats, match))
     areas = np.array([polygon_area(q) for q in quads])
     rounds = np.array([4 * math.pi * a / polygon_perimeter(q) ** 2 for q, a in zip(quads, areas)])
     # importance weights: the measured area density over the pool's area density within the same
     # roundness bin (area and roundness are taken as independent in the measured powder)
-    target = np.exp(-0.5 * ((areas - stats.area_mean) / stats.area_sd) ** 2)
+    target = _target_density(areas, stats, match)
     edges = np.linspace(areas.min(), areas.max() * (1 + 1e-12), 41)
     chosen = []
     for k, (lo, hi, _) in enumerate(stats.roundness_bins):
@@ -183,6 +216,7 @@ def generate(n: int, seed: int, stats: PowderStats | None = None, density: float
         })
     return {"kind": "alumina_powder", "seed": int(seed), "n": int(n), "density_kg_m3": density,
             "algorithm": "reference construction + area importance re-sampling into roundness quotas",
+            "matched": match,
             "particles": particles}
 
 

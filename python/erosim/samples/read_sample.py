@@ -65,6 +65,7 @@ class SampleFile(_Strict):
     n: int = Field(ge=1, le=10**6)
     density_kg_m3: float = Field(gt=0.0, le=30000.0)
     algorithm: str | None = Field(None, max_length=2000)
+    matched: Literal["area", "circular_diameter"] | None = None
     particles: list[Particle] = Field(min_length=1)
 
 

@@ -84,6 +84,8 @@ class Sample(_Section):
     file: str | None = Field(None, pattern=r"^[A-Za-z0-9_./-]{1,512}$", description="sample JSON (erosim sample), relative to the scene")
     n_particles: int = Field(ge=1, le=100000)
     seed: int = Field(0, ge=0, le=2**63 - 1)
+    match: Literal["area", "circular_diameter"] = Field(
+        "area", description="generated alumina: the measured size distribution followed (erosim sample --match)")
     speed_mps: float = Field(gt=0.0, le=1000.0)
     speed_sd_mps: float = Field(0.0, ge=0.0, le=500.0)
     alpha_deg: float = Field(90.0, gt=0.0, le=90.0)
