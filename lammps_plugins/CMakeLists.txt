@@ -21,7 +21,8 @@ add_library(erosimplugin MODULE
   src/fix_sph_solid_integrate.cpp
   src/compute_sph_solid_energy.cpp
   src/fix_erodent.cpp
-  src/fix_sph_solid_energy_guard.cpp)
+  src/fix_sph_solid_energy_guard.cpp
+  src/fix_sph_solid_absorbing.cpp)
 target_include_directories(erosimplugin PRIVATE src)
 target_link_libraries(erosimplugin PRIVATE LAMMPS::lammps erosim::mpich)
 target_compile_options(erosimplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -11,6 +11,7 @@ SIMPLE_SHEAR = WORKFLOWS / "verification" / "in.simple_shear.lmp"
 EOS_COMPRESSION = WORKFLOWS / "verification" / "in.eos_compression.lmp"
 TAYLOR_BAR = WORKFLOWS / "taylor_bar" / "in.taylor_bar.lmp"
 RESTART_BLOCK = WORKFLOWS / "verification" / "in.restart_block.lmp"
+ABSORBING_BAR = WORKFLOWS / "verification" / "in.absorbing_bar.lmp"
 
 MATERIALS = DATA / "materials.toml"
 RHOMBOID_IMPACTS = DATA / "rhomboid_impacts_al6061.csv"

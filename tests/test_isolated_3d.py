@@ -69,6 +69,37 @@ def test_a_sphere_at_normal_incidence_leaves_an_axisymmetric_crater_and_rebounds
     assert np.nanmax(np.abs(z - z[::-1, :])) <= dz and np.nanmax(np.abs(z - z[:, ::-1])) <= dz
 
 
+def _sphere_crater(tmp_path, name, boundary, scale):
+    rec = spheres(1, 0, 100.0, 3800.0, subdivisions=1)[0]
+    kw = dict(pieces=[Piece(**p) for p in rec["pieces"]], speed_mps=117.0, alpha_deg=90.0, spacing_m=10e-6,
+              boundary=boundary)
+    size = tuple(scale * c for c in IsolatedImpact(**kw).target_size())
+    spec = IsolatedImpact(**kw, target_size_m=size)
+    run_dir = tmp_path / name
+    isolated.prepare(spec, run_dir)
+    isolated.run(run_dir, nprocs=1, progress=False)
+    return isolated.analyze(run_dir)
+
+
+def test_enlarging_the_automatic_target_changes_the_crater_by_less_than_2_percent(tmp_path):
+    """The automatic local target (12 l x 12 l x (6 l + 3 dx), absorbing sides and bottom) against
+    one 1.5 times larger in every direction (3.4 times the particles): crater depth, crater volume
+    and rebound speed within 2 % (measured 0.6, 1.3, 0.9 %; a 100 um alumina sphere at 117 m/s,
+    10 um spacing, 13 k and 46 k particles).  Control: with the held (reflecting) base the same
+    enlargement moves them by more than 2 % (measured +3.1, +8.1, -4.2 %): the impact lasts
+    120 ns while its waves return from the base in 55 ns, so only an absorbing boundary lets so
+    small a target stand for a plate."""
+    keys = ("depth_um", "crater_volume_um3", "rebound_speed_mps")
+    small = _sphere_crater(tmp_path, "absorbing_1", "absorbing", 1.0)
+    large = _sphere_crater(tmp_path, "absorbing_15", "absorbing", 1.5)
+    assert large["particles"] > 3 * small["particles"]
+    for key in keys:
+        assert large[key] == pytest.approx(small[key], rel=0.02), key
+    held_small = _sphere_crater(tmp_path, "held_1", "held", 1.0)
+    held_large = _sphere_crater(tmp_path, "held_15", "held", 1.5)
+    assert max(abs(held_large[k] / held_small[k] - 1.0) for k in keys) > 0.02
+
+
 def test_statistics_over_hand_made_summaries():
     rows = [{"crater_volume_um3": v, "depth_um": d, "tumbling": t, "removed_particles": r}
             for v, d, t, r in [(100.0, 3.0, "forward", 0), (200.0, 5.0, "forward", 2), (300.0, 7.0, "backward", 0),

@@ -6,6 +6,7 @@
 
 #include "compute_sph_solid_energy.h"
 #include "fix_erodent.h"
+#include "fix_sph_solid_absorbing.h"
 #include "fix_sph_solid_energy_guard.h"
 #include "fix_sph_solid_integrate.h"
 #include "pair_sph_solid.h"
@@ -32,6 +33,11 @@ static Fix *fix_erodent_creator(LAMMPS *lmp, int narg, char **arg)
 static Fix *fix_sph_solid_energy_guard_creator(LAMMPS *lmp, int narg, char **arg)
 {
   return new FixSPHSolidEnergyGuard(lmp, narg, arg);
+}
+
+static Fix *fix_sph_solid_absorbing_creator(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixSPHSolidAbsorbing(lmp, narg, arg);
 }
 
 static Compute *compute_sph_solid_energy_creator(LAMMPS *lmp, int narg, char **arg)
@@ -69,6 +75,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "sph/solid/energy_guard";
   plugin.info = "erosim stop on total-energy drift beyond a tolerance";
   plugin.creator.v2 = reinterpret_cast<lammpsplugin_factory2 *>(&fix_sph_solid_energy_guard_creator);
+  register_plugin(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "sph/solid/absorbing";
+  plugin.info = "erosim non-reflecting (viscous or viscous-spring) target boundaries";
+  plugin.creator.v2 = reinterpret_cast<lammpsplugin_factory2 *>(&fix_sph_solid_absorbing_creator);
   register_plugin(&plugin, lmp);
 
   plugin.style = "compute";

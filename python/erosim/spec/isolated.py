@@ -74,6 +74,8 @@ class IsolatedImpact(TargetPhysics):
     target_material: str = Field("al6061_t6", pattern=r"^[A-Za-z0-9_]{1,64}$")
     spacing_m: float = Field(5e-6, gt=0.0, le=1e-3)
     target_size_m: tuple[float, float, float] | None = Field(None, description="None: sized automatically")
+    boundary: Literal["absorbing", "held"] = Field(
+        "absorbing", description="sides and bottom: non-reflecting viscous-spring boundary, or a held (rigid) base")
     max_time_s: float = Field(2e-6, gt=0.0, le=1.0)
     dump_every: int = Field(500, ge=1, le=10**9)
 
@@ -169,7 +171,8 @@ class IsolatedImpact(TargetPhysics):
         material = target_material(self.target_material).template_values(
             self.rate_model, self.thermal_softening, self.damage)
         lx, ly, lz = self.target_size()
-        return {**material, "MATERIAL": self.target_material, "DX": self.spacing_m, "LX": lx, "LY": ly,
+        vp, vs = target_material(self.target_material).wave_speeds()
+        return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs, "DX": self.spacing_m, "LX": lx, "LY": ly,
                 "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(), "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
                 "NDUMP": self.dump_every, "CFL": self.cfl}

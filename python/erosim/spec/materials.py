@@ -86,6 +86,18 @@ class TargetMaterial(_Frozen):
         jc = self.johnson_cook
         return 3.0 * (jc.A + jc.B * 0.1 ** jc.n)
 
+    def elastic_bulk_modulus(self) -> float:
+        """K of the linear EOS, or rho0 c0^2 of the Mie-Grueneisen one (its slope at rest)."""
+        if self.gruneisen is not None:
+            return self.gruneisen.rho0 * self.gruneisen.sound_speed ** 2
+        return float(self.bulk_modulus)
+
+    def wave_speeds(self) -> tuple[float, float]:
+        """Elastic P- and S-wave speeds sqrt((K + 4G/3)/rho), sqrt(G/rho) (m/s): the impedances
+        of the absorbing boundaries and the echo times of a target."""
+        k, g, rho = self.elastic_bulk_modulus(), self.shear_modulus, self.density
+        return math.sqrt((k + 4.0 * g / 3.0) / rho), math.sqrt(g / rho)
+
     def template_values(self, rate_model: str, thermal: bool, damage: bool) -> dict:
         """Numbers for the material block of the input templates (SI)."""
         jc = self.johnson_cook

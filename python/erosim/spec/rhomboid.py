@@ -33,6 +33,8 @@ class RhomboidImpact(TargetPhysics):
     spacing_m: float = Field(40e-6, gt=0.0, le=1e-3)
     target_width_m: float | None = Field(None, gt=0.0, le=0.2, description="None: sized automatically")
     target_depth_m: float | None = Field(None, gt=0.0, le=0.2, description="None: sized automatically")
+    boundary: Literal["held", "absorbing"] = Field(
+        "held", description="sides and bottom: a held (rigid) base, or non-reflecting viscous-spring boundaries")
     artificial_stress: float = Field(0.0, ge=0.0, le=1.0, description="Gray-Monaghan-Swift epsilon; 0: off")
     stiffness_factor: float = Field(1.0, gt=0.0, le=100.0, description="of the automatic contact stiffness")
     energy_tolerance: float = Field(0.02, gt=0.0, lt=1.0, description="stop when the total energy drifts more")
@@ -99,7 +101,8 @@ class RhomboidImpact(TargetPhysics):
         """Values for input_templates/rhomboid_2d.lmp.j2 (the renderer formats them)."""
         material = self.material().template_values(
             self.rate_model, self.thermal_softening, self.damage)
-        return {**material, "MATERIAL": self.target_material,
+        vp, vs = self.material().wave_speeds()
+        return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
             "DX": self.spacing_m, "LX": self.target_size()[0], "LY": self.target_size()[1],
             "A": self.angularity_deg, "H": self.long_diagonal_m, "V": self.speed_mps,
             "ALPHA": self.alpha_deg, "THETA": self.theta_deg, "MU": self.friction,

@@ -41,6 +41,9 @@ class Target(_Section):
     depth_um: float | None = Field(None, gt=0.0, le=2.0e5, description="None: sized from the impact energy")
     spacing_um: float = Field(40.0, gt=0.1, le=1000.0)
     dimension: Literal[2, 3] = 2
+    boundary: Literal["held", "absorbing"] | None = Field(
+        None, description="sides and bottom: held (rigid base) or absorbing (non-reflecting viscous-spring); "
+                          "default held for rhomboid_2d, absorbing for sample_3d")
 
 
 class Physics(_Section):
@@ -138,7 +141,8 @@ class Scene(_Section):
             target_material=t.material, spacing_m=1e-6 * t.spacing_um,
             materials_file=None if t.materials_file is None else str(Path(t.materials_file).resolve()),
             target_width_m=None if t.width_um is None else 1e-6 * t.width_um,
-            target_depth_m=None if t.depth_um is None else 1e-6 * t.depth_um, friction=self.contact.friction, rate_model=p.rate_model,
+            target_depth_m=None if t.depth_um is None else 1e-6 * t.depth_um, boundary=t.boundary or "held",
+            friction=self.contact.friction, rate_model=p.rate_model,
             thermal_softening=p.thermal_softening, damage=p.damage, viscosity_alpha=p.viscosity_alpha,
             viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, cfl=self.run.cfl,
             clump_fraction=self.run.clump_check, max_time_s=1e-6 * self.run.max_time_us,
@@ -152,6 +156,9 @@ def _check_kind(scene: Scene) -> None:
         raise ValueError("a [sequence] table needs scene.kind = \"sequence_2d\"")
     if scene.sample is not None and kind != "sample_3d":
         raise ValueError("a [sample] table needs scene.kind = \"sample_3d\"")
+    if kind == "sequence_2d" and scene.target.boundary == "absorbing":
+        raise ValueError("target.boundary = \"absorbing\" is not available for scene.kind sequence_2d yet "
+                         "(allowed: held)")
     if kind == "sample_3d":
         if scene.sample is None:
             raise ValueError("scene.kind sample_3d needs a [sample] table")
