@@ -76,6 +76,7 @@ def _sphere_crater(tmp_path, name, boundary, scale):
     size = tuple(scale * c for c in IsolatedImpact(**kw).target_size())
     spec = IsolatedImpact(**kw, target_size_m=size)
     run_dir = tmp_path / name
+    run_dir.mkdir()
     isolated.prepare(spec, run_dir)
     isolated.run(run_dir, nprocs=1, progress=False)
     return isolated.analyze(run_dir)
@@ -84,7 +85,7 @@ def _sphere_crater(tmp_path, name, boundary, scale):
 def test_enlarging_the_automatic_target_changes_the_crater_by_less_than_2_percent(tmp_path):
     """The automatic local target (12 l x 12 l x (6 l + 3 dx), absorbing sides and bottom) against
     one 1.5 times larger in every direction (3.4 times the particles): crater depth, crater volume
-    and rebound speed within 2 % (measured 0.6, 1.3, 0.9 %; a 100 um alumina sphere at 117 m/s,
+    and rebound speed within 2 % (measured -0.5, -1.2, +0.8 %; a 100 um alumina sphere at 117 m/s,
     10 um spacing, 13 k and 46 k particles).  Control: with the held (reflecting) base the same
     enlargement moves them by more than 2 % (measured +3.1, +8.1, -4.2 %): the impact lasts
     120 ns while its waves return from the base in 55 ns, so only an absorbing boundary lets so
@@ -178,3 +179,16 @@ def test_sample_members_are_reproducible_and_run_over_mpi_ranks(tmp_path):
             assert mpi[k]["summary"][q] == pool[k]["summary"][q]
     stats = json.loads((dirs[0] / "statistics.json").read_text())
     assert stats["members"] == 2 and (dirs[0] / "distributions.png").is_file()
+
+
+def test_erosim_run_of_a_sample_scene_is_recorded_in_the_run_index(tmp_path):
+    """`erosim run` on a sample_3d scene adds a "finished" line with the member count to the
+    output root's index.jsonl, as single runs and sequences do."""
+    from erosim.cli import main as cli
+    from erosim.workflow.run_index import latest_status
+
+    path = _tiny_sample_scene(tmp_path)
+    out = tmp_path / "out"
+    assert cli(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+    (entry,) = latest_status(out).values()
+    assert entry["status"] == "finished" and entry["members"] == 2 and entry["failed_members"] == 0

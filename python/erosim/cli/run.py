@@ -34,10 +34,11 @@ def main(args) -> int:
     scene = load_scene(args.scene)
     if scene.scene.kind == "sample_3d":
         run_dir = new_scene_run_dir(args.out, args.scene, scene)
-        members = sample_impacts.create(run_dir, scene, Path(args.scene))
-        workers = args.np or scene.sample.workers
-        print(f"erosim run: {scene.scene.name} -> {run_dir}: {len(members)} isolated impacts on {workers} worker(s)")
-        return _finish_sample(run_dir, workers, not args.no_progress)
+        with _failure_recorded(run_dir):
+            members = sample_impacts.create(run_dir, scene, Path(args.scene))
+            workers = args.np or scene.sample.workers
+            print(f"erosim run: {scene.scene.name} -> {run_dir}: {len(members)} isolated impacts on {workers} worker(s)")
+            return _finish_sample(run_dir, workers, not args.no_progress)
     if scene.scene.kind == "sequence_2d":
         spec = scene.sequence_spec()
         run_dir = new_scene_run_dir(args.out, args.scene, scene)
@@ -100,6 +101,8 @@ def _finish_sample(run_dir: Path, workers: int, progress: bool) -> int:
     stats = sample_impacts.finish(run_dir, results)
     failed = stats["failed_members"]
     mean = stats.get("crater_volume_um3", {}).get("mean")
+    record(run_dir.parent, run_dir, "finished" if not failed else "failed", members=stats["members"],
+           failed_members=len(failed), mean_crater_volume_um3=mean)
     print(f"{stats['members']} impact(s) done, {len(failed)} failed; mean crater volume "
           f"{mean if mean is None else round(mean, 1)} um^3, forward tumbling "
           f"{stats['fraction_tumbling_forward']}; {run_dir / 'statistics.json'}")
