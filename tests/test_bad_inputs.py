@@ -395,6 +395,7 @@ MINIMAL = '[scene]\nname = "t"\n[erodent]\nspeed_mps = 30\n'
     (MINIMAL.replace("speed_mps = 30", "speed_mps = 30\nspeed_mps = 40"), "not valid TOML"),
     ('[scene]\nkind = "rhomboid_2d"\n[erodent]\nspeed_mps = 30\n', "scene.name: Field required"),
     (MINIMAL + "[target]\nwidth_um = -6000\n", "target.width_um"),
+    (MINIMAL + "[physics]\nkernel = 'gauss'\n", "physics.kernel: Input should be 'wendland' or 'cubic' (got 'gauss')"),
 ])
 def test_bad_scenes_stop_erosim_run_before_any_directory(tmp_path, capsys, text, expected):
     scene = tmp_path / "s.toml"

@@ -60,6 +60,8 @@ def test_the_ready_scene_loads_and_maps_to_si():
     (MINIMAL + "[target]\nmaterial = 'unobtainium'\n", "material 'unobtainium' not in"),
     (MINIMAL + "[target]\nmaterial = 'x; shell id'\n", "target.material"),
     (MINIMAL + "[physics]\nrate_model = 'magic'\n", "physics.rate_model"),
+    (MINIMAL + "[physics]\nkernel = 'Wendland'\n", "physics.kernel: Input should be 'wendland' or 'cubic'"),
+    (MINIMAL + "[physics]\nkernel = 'cubic; shell id'\n", "physics.kernel"),
     (MINIMAL + "[target]\nspacing_um = 0\n", "target.spacing_um"),
     (MINIMAL + "[run]\nnprocs = 1.5\n", "run.nprocs"),
     (MINIMAL + "[erodent]\n", "not valid TOML"),
@@ -70,6 +72,40 @@ def test_bad_scenes_name_the_item(text, expected):
     with pytest.raises(SceneError, match=None) as info:
         parse_scene(text, "s.toml")
     assert expected in str(info.value)
+
+
+SAMPLE_3D = ('[scene]\nname = "s"\nkind = "sample_3d"\n[target]\nspacing_um = 20\ndimension = 3\n'
+             "[sample]\nn_particles = 1\nspeed_mps = 100\n")
+
+
+def test_the_kernel_is_refused_where_no_template_renders_it():
+    parse_scene(SAMPLE_3D, "s.toml")                                   # the default kernel is fine
+    with pytest.raises(SceneError, match='physics.kernel = "cubic" is not available for scene.kind sample_3d yet '
+                                         r'\(allowed: wendland\)'):
+        parse_scene(SAMPLE_3D + "[physics]\nkernel = 'cubic'\n", "s.toml")
+
+
+@pytest.mark.parametrize("template", ["rhomboid_2d.lmp.j2", "rhomboid_slice_3d.lmp.j2", "sequence_2d.lmp.j2"])
+@pytest.mark.parametrize("kernel", [None, "wendland", "cubic"])
+def test_every_rhomboid_template_puts_the_kernel_on_the_pair_style(template, kernel):
+    """2D, the thin 3D slice and the sequence: KERNEL is a variable the pair style uses; no
+    kernel in the scene renders wendland, the pair style's own default (the runs as before)."""
+    from erosim.inputs.render import render
+
+    sequence = template.startswith("sequence")
+    scene_file = datafiles.TINY_SEQUENCE if sequence else datafiles.SQUARE_60UM
+    text = scene_file.read_text() + ("" if kernel is None else f"[physics]\nkernel = '{kernel}'\n")
+    scene = parse_scene(text, str(scene_file))
+    if sequence:
+        values = scene.sequence_spec().template_values()
+    else:
+        impact = scene.impact().model_copy(update={"dimension": 3 if "slice" in template else 2})
+        assert impact.template_name() == template
+        values = impact.template_values()
+    script = render(template, values)
+    assert f"variable KERNEL index {kernel or 'wendland'}\n" in script
+    (pair_style,) = [line for line in script.splitlines() if line.startswith("pair_style sph/solid")]
+    assert " kernel ${KERNEL} " in pair_style
 
 
 def test_bad_scene_files(tmp_path):

@@ -9,7 +9,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from .target_physics import TargetPhysics
+from .target_physics import DEFAULT_KERNEL, Kernel, TargetPhysics
 DATA = Path(__file__).resolve().parents[3] / "data"
 RHOMBOID_CASES = DATA / "rhomboid_impacts_al6061.csv"
 # long diagonals of the reference study's particles, by angularity (square, sharper rhombus)
@@ -36,6 +36,7 @@ class RhomboidImpact(TargetPhysics):
     boundary: Literal["held", "absorbing"] = Field(
         "held", description="sides and bottom: a held (rigid) base, or non-reflecting viscous-spring boundaries")
     artificial_stress: float = Field(0.0, ge=0.0, le=1.0, description="Gray-Monaghan-Swift epsilon; 0: off")
+    kernel: Kernel = Field(DEFAULT_KERNEL, description="SPH kernel of the target: wendland (C2) or cubic (B-spline)")
     stiffness_factor: float = Field(1.0, gt=0.0, le=100.0, description="of the automatic contact stiffness")
     energy_tolerance: float = Field(0.02, gt=0.0, lt=1.0, description="stop when the total energy drifts more")
     clump_fraction: float = Field(0.0, ge=0.0, lt=1.0,
@@ -108,7 +109,8 @@ class RhomboidImpact(TargetPhysics):
             "ALPHA": self.alpha_deg, "THETA": self.theta_deg, "MU": self.friction,
             "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
             "NDUMP": self.dump_every, "CFL": self.cfl, "RHO_E": self.erodent_density,
-            "AS_EPS": self.artificial_stress, "KFAC": self.stiffness_factor, "ETOL": self.energy_tolerance,
+            "AS_EPS": self.artificial_stress, "KERNEL": self.kernel, "KFAC": self.stiffness_factor,
+            "ETOL": self.energy_tolerance,
             "CLUMP": self.clump_fraction, "DTFIX": self.fixed_time_step(), "CFL_LIMIT": self.cfl_limit,
             **({"LZ": self.slice_layers * self.spacing_m} if self.dimension == 3 else {}),
         }

@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..inputs.textfile import read_user_text
 from .rhomboid import RhomboidImpact
+from .target_physics import DEFAULT_KERNEL, Kernel
 
 NAME = r"^[A-Za-z0-9_.-]{1,64}$"
 
@@ -53,6 +54,7 @@ class Physics(_Section):
     viscosity_alpha: float = Field(1.0, ge=0.0, le=10.0)
     viscosity_beta: float = Field(2.0, ge=0.0, le=20.0)
     artificial_stress: float = Field(0.0, ge=0.0, le=1.0, description="Gray-Monaghan-Swift epsilon; 0: off")
+    kernel: Kernel = Field(DEFAULT_KERNEL, description="SPH kernel of the target (pair sph/solid): wendland or cubic")
 
 
 class Erodent(_Section):
@@ -144,7 +146,8 @@ class Scene(_Section):
             target_depth_m=None if t.depth_um is None else 1e-6 * t.depth_um, boundary=t.boundary or "held",
             friction=self.contact.friction, rate_model=p.rate_model,
             thermal_softening=p.thermal_softening, damage=p.damage, viscosity_alpha=p.viscosity_alpha,
-            viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, cfl=self.run.cfl,
+            viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, kernel=p.kernel,
+            cfl=self.run.cfl,
             clump_fraction=self.run.clump_check, max_time_s=1e-6 * self.run.max_time_us,
             dump_every=self.run.dump_every)
 
@@ -160,6 +163,10 @@ def _check_kind(scene: Scene) -> None:
         raise ValueError("target.boundary = \"absorbing\" is not available for scene.kind sequence_2d yet "
                          "(allowed: held)")
     if kind == "sample_3d":
+        # input_templates/isolated_3d.lmp.j2 has no kernel choice: refuse rather than ignore it
+        if scene.physics.kernel != DEFAULT_KERNEL:
+            raise ValueError(f"physics.kernel = \"{scene.physics.kernel}\" is not available for scene.kind "
+                             f"sample_3d yet (allowed: {DEFAULT_KERNEL})")
         if scene.sample is None:
             raise ValueError("scene.kind sample_3d needs a [sample] table")
         if scene.target.dimension != 3:

@@ -6,6 +6,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+# the SPH kernels pair sph/solid offers (docs/pair_sph_solid.md), both with support 2h
+Kernel = Literal["wendland", "cubic"]
+DEFAULT_KERNEL = "wendland"
+
 
 class TargetPhysics(BaseModel):
     """Contact friction, rate model, thermal softening, damage, artificial viscosity, time step."""
