@@ -85,6 +85,7 @@ def _run_member(ensemble_dir: str, entry: dict) -> dict:
         wall = single_impact.run(run_dir, nprocs=1, progress=False)
     summary = single_impact.analyze(run_dir)
     summary["wall_seconds"] = wall
+    summary["cpu_seconds"] = single_impact.cpu_seconds(run_dir)
     write_json_atomic(run_dir / "summary.json", summary)
     return summary
 

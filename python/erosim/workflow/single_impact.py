@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import resource
 import subprocess
 import time
 from pathlib import Path
@@ -38,6 +39,7 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
     argv = build_argv(script, nprocs=nprocs, log_file=log, screen=True)
     finished_marker(run_dir, script).unlink(missing_ok=True)     # a rerun is not finished until it ends
     start = time.perf_counter()
+    cpu_before = _children_cpu_seconds()
     with open(run_dir / "lammps.out", "a") as out:
         proc = subprocess.Popen(argv, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, env=child_environment())
         bar = None
@@ -58,9 +60,26 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
         errors = [ln for ln in text.splitlines() if "ERROR" in ln]
         raise RuntimeError(f"LAMMPS failed in {run_dir}: " + ("\n".join(errors) or text[-2000:]))
     wall = time.perf_counter() - start
+    cpu = _children_cpu_seconds() - cpu_before
     # written only after LAMMPS exited cleanly: every output it wrote is complete and flushed
-    write_json_atomic(finished_marker(run_dir, script), {"script": script, "argv": argv, "wall_seconds": wall})
+    write_json_atomic(finished_marker(run_dir, script),
+                      {"script": script, "argv": argv, "wall_seconds": wall, "cpu_seconds": cpu})
     return wall
+
+
+def _children_cpu_seconds() -> float:
+    """User + system CPU of this process's finished children (LAMMPS, and mpiexec's ranks, once
+    reaped).  The difference around one run is that run's CPU when the process runs one LAMMPS
+    at a time, as `erosim run` and each ensemble worker do: on a shared machine the honest cost,
+    where the wall time also counts the waiting for a core."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def cpu_seconds(run_dir: Path, script: str = "in.lammps") -> float | None:
+    """The CPU seconds run() recorded for a finished script, None when the run predates it."""
+    marker = finished_marker(run_dir, script)
+    return json.loads(marker.read_text()).get("cpu_seconds") if marker.is_file() else None
 
 
 def finished_marker(run_dir: Path, script: str = "in.lammps") -> Path:
