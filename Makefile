@@ -9,7 +9,8 @@ PLUGIN := python/erosim/_plugins/erosimplugin.so
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 JOBS ?= 2
 
-.PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps
+.PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
+  speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl
 
 install: $(STAMP) plugin
 
@@ -65,6 +66,39 @@ stability: install
 	-$(VENV)/bin/erosim stability -o docs/stability.json --runs runs/stability
 	$(VENV)/bin/erosim switches workflows/rhomboid_2d/row2.toml workflows/rhomboid_2d/row8.toml \
 	  --set target.spacing_um=60 --tolerance 5% -o docs/physics_switches.json --out runs/switches
+
+# Speed against accuracy: every table and plot of docs/stability.md, docs/physics_switches.md,
+# docs/fidelity_ladder.md (its cheap rungs) and docs/convergence_*.md, regenerated into docs/.
+# Hours on 2 cores; `make -k speed-accuracy` goes on past a failed part.  The ladders run row 2:
+# spacing (SPACINGS), kernel (KERNELS at LADDER_SPACING) and time-step factor (CFLS at
+# LADDER_SPACING), each writing docs/convergence_<name>.{json,md,png}.
+LADDER_SCENE ?= workflows/rhomboid_2d/row2.toml
+SPACINGS ?= 80,60,40
+LADDER_SPACING ?= 60
+KERNELS ?= wendland,cubic
+CFLS ?= 0.6,0.3,0.15
+CONVERGENCE = $(VENV)/bin/erosim convergence $(LADDER_SCENE) --tolerance 5% --workers $(JOBS) --out runs/convergence
+
+speed-accuracy: stability cheap-rungs convergence-spacing convergence-kernel convergence-cfl
+
+# the rungs below SPH: rigid-plastic resolution and cost (bench/bench_models.py, as make bench-models),
+# the rigid-plastic validation rows and the analytic curves of docs/fidelity_ladder.md
+cheap-rungs: install
+	$(PYTHON) bench/bench_models.py -o docs/bench_models.json
+	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --fidelity rigid-plastic \
+	  -o docs/validation_rhomboid_rigid_plastic.json --out runs/validation
+	$(VENV)/bin/erosim models --target Al6061-T6 --erodent alumina --speed 117 --angles 0..90 \
+	  -o docs/models_al6061_117mps
+
+convergence-spacing: install
+	$(CONVERGENCE) --vary target.spacing_um=$(SPACINGS) -o docs/convergence_spacing.json
+
+convergence-kernel: install
+	$(CONVERGENCE) --vary physics.kernel=$(KERNELS) --set target.spacing_um=$(LADDER_SPACING) \
+	  -o docs/convergence_kernel.json
+
+convergence-cfl: install
+	$(CONVERGENCE) --vary run.cfl=$(CFLS) --set target.spacing_um=$(LADDER_SPACING) -o docs/convergence_cfl.json
 
 clean:
 	rm -rf build $(PLUGIN)

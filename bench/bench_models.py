@@ -1,7 +1,7 @@
 """Cost and resolution of the cheap rungs (erosim.models): the rigid-plastic model on the 8
 rows of data/rhomboid_impacts_al6061.csv at 50-400 columns per crater scale (depth, rebound,
 spin, CPU s), and the analytic models' time per E(angle) curve.  Prints the figures and writes
-bench/models_results.json.  A benchmark, not a test: times depend on the machine."""
+bench/models_results.json (or -o PATH).  A benchmark, not a test: times depend on the machine."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ HERE = Path(__file__).resolve().parent
 CASES = HERE.parent / "data" / "rhomboid_impacts_al6061.csv"
 
 
-def main(resolutions=(50, 100, 200, 400)) -> int:
+def main(resolutions=(50, 100, 200, 400), output: Path = HERE / "models_results.json") -> int:
     rows = []
     for case in read_cases(CASES):
         spec, _ = spec_for_case(case)
@@ -47,8 +47,9 @@ def main(resolutions=(50, 100, 200, 400)) -> int:
     per_res = {n: sum(r["cpu_s"] for r in rows if r["cells_per_scale"] == n) for n in resolutions}
     for n, s in per_res.items():
         print(f"rigid-plastic, {n} cells per scale: {s:.2f} CPU s for the 8 rows")
-    write_json_atomic(HERE / "models_results.json", {"rigid_plastic": rows, "rigid_plastic_cpu_s_8_rows": per_res,
-                                                     "analytic_cpu_s_three_curves": analytic_s, "versions": versions()})
+    write_json_atomic(output, {"rigid_plastic": rows, "rigid_plastic_cpu_s_8_rows": per_res,
+                               "analytic_cpu_s_three_curves": analytic_s, "versions": versions()})
+    print(f"results {output}")
     return 0
 
 
@@ -58,5 +59,7 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--resolutions", default="50,100,200,400",
                         help="rigid-plastic cells per crater scale, comma-separated")
+    parser.add_argument("-o", "--output", type=Path, default=HERE / "models_results.json",
+                        help="JSON results (default bench/models_results.json; make speed-accuracy: docs/)")
     args = parser.parse_args()
-    sys.exit(main(tuple(int(n) for n in args.resolutions.split(","))))
+    sys.exit(main(tuple(int(n) for n in args.resolutions.split(",")), args.output))
