@@ -97,7 +97,8 @@ def build_report(args, scene, key: str, settings: list, summaries: list[dict], o
             "file": args.scene, "setting": key, "settings": settings,
             "kind": "ladder" if is_ladder(settings) else "categorical",
             "reference_index": reference_index(settings), "overrides": overrides, "tolerance": tol,
-            "ensemble": str(edir), "cost_seconds": costs, "cpu_seconds": [s.get("cpu_seconds") for s in summaries],
+            "ensemble": str(edir), "cost_seconds": costs,
+            "cpu_seconds": [s.get("cpu_seconds") for s in summaries],
             "wall_seconds": [float(s["wall_seconds"]) for s in summaries],
             "particles": [s["particles"] for s in summaries],
             "energy_drift_percent": [s.get("energy_drift_percent") for s in summaries],
@@ -141,6 +142,6 @@ def _print_summary(report: dict) -> None:
         print(f"{name:20s} " + " ".join("-" if x is None else f"{x:10.4g}" for x in r["values"]) + f"  [{changes}]" +
               (f"  -> {rich['extrapolated']:.4g} (order {rich['order']:.2f})" if rich else "") +
               f"  cheapest within {100 * tol:g} %: {r['cheapest_within_tolerance']}")
-    print(f"cost (CPU s): {' '.join(f'{c:.1f}' for c in report['cost_seconds'])}; within {100 * tol:g} % for every "
-          f"output: {report['overall']['within_tolerance'] or 'none'}, cheapest "
-          f"{report['overall']['cheapest_within_tolerance']}")
+    best = report["overall"]
+    print(f"cost (CPU s): {' '.join(f'{c:.1f}' for c in report['cost_seconds'])}; within {100 * tol:g} % "
+          f"for every output: {best['within_tolerance'] or 'none'}, cheapest {best['cheapest_within_tolerance']}")
