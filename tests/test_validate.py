@@ -27,6 +27,22 @@ def test_report_has_the_documented_fields_and_errors(tmp_path):
     assert row["error_percent_depth_um"] == pytest.approx(100 * (row["depth_um"] / 114 - 1))
     assert rep["mape_percent"]["depth_um"] == pytest.approx(abs(row["error_percent_depth_um"]))
     assert rep["settings"]["spacing_um"] == 80
+    # the same material under a name only an extra file holds (as erosim calibrate writes them):
+    # every part of the run and its analysis must read it from there, and give the same crater
+    import tomllib
+
+    from erosim.calibration.toml_out import dumps
+    from erosim.spec.materials import MATERIALS
+
+    renamed = tmp_path / "renamed.toml"
+    renamed.write_text(dumps({"al_renamed": tomllib.loads(MATERIALS.read_text())["al6061_t6"]}))
+    out2 = tmp_path / "renamed.json"
+    assert cli(["validate", "rhomboid", str(cases), "--spacing-um", "80", "-o", str(out2), "--materials",
+                str(renamed), "--target-material", "al_renamed", "--out", str(tmp_path / "runs2"),
+                "--workers", "1"]) == 0
+    rep2 = json.loads(out2.read_text())
+    assert rep2["settings"]["target_materials"] == ["al_renamed"]
+    assert rep2["rows"][0]["depth_um"] == row["depth_um"] and rep2["rows"][0]["lip_um"] == row["lip_um"]
 
 
 def test_rows_are_checked_before_anything_runs(tmp_path):

@@ -69,12 +69,14 @@ def run_point(run_dir: str | Path, r2_min: float = 0.995) -> dict:
         summary_path = run_dir / "summary.json"
         if not summary_path.is_file():
             raise FileNotFoundError(f"{run_dir}: no summary.json; analyse it first (erosim analyze {run_dir})")
-        from ..spec.materials import target_material
+        from ..spec.materials import material_file, target_material
 
         summary = json.loads(summary_path.read_text())
         short = scene["long_diagonal_m"] * math.tan(math.radians(90.0 - scene["angularity_deg"]))
         m_erodent = scene["erodent_density"] * 0.5 * scene["long_diagonal_m"] * short * scene["thickness_m"]
-        m_particle = target_material(scene["target_material"]).density * scene["spacing_m"] ** 2 * scene["thickness_m"]
+        material = target_material(scene["target_material"],
+                                   material_file(scene["target_material"], scene.get("materials_file")))
+        m_particle = material.density * scene["spacing_m"] ** 2 * scene["thickness_m"]
         removed = summary["removed_particles"] * m_particle
         return {"run_dir": str(run_dir), "kind": kind, "alpha_deg": float(scene["alpha_deg"]),
                 "erodent_mass_kg": m_erodent, "removed_mass_kg": removed,

@@ -123,6 +123,7 @@ class SphForward(_Pooled):
         self.root = Path(root)
         self.nprocs = int(nprocs)
         self.spacing_um = spacing_um
+        self.calls = 0
 
     def spacing_for(self, case: dict) -> float:
         """The given spacing, else the one the reference's spacing study found adequate for the
@@ -139,7 +140,9 @@ class SphForward(_Pooled):
     def predict(self, material: TargetMaterial, cases: list[dict] | None = None) -> list[dict]:
         from .material_entry import material_table
 
-        d = self.root / f"eval-{self.evaluations + 1:04d}"
+        # numbered by call, not by completed evaluation: a failed evaluation keeps its directory
+        self.calls += 1
+        d = self.root / f"eval-{self.calls:04d}"
         d.mkdir(parents=True, exist_ok=False)
         write_toml_atomic(d / "materials.toml", {material.name: material_table(material)})
         args = []

@@ -89,11 +89,9 @@ class RhomboidImpact(TargetPhysics):
     def fixed_time_step(self) -> float:
         """The fixed step fixed_step_cfl h / c_L (h = 1.2 spacing, c_L the longitudinal wave speed
         at rest, as fix sph/solid/integrate measures it); 0 when the step is CFL-controlled."""
-        from .materials import target_material
-
         if self.fixed_step_cfl == 0.0:
             return 0.0
-        m = target_material(self.target_material)
+        m = self.material()
         bulk_speed2 = m.gruneisen.sound_speed ** 2 if m.gruneisen is not None else m.bulk_modulus / m.density
         c_l = math.sqrt(bulk_speed2 + 4.0 * m.shear_modulus / (3.0 * m.density))
         return self.fixed_step_cfl * 1.2 * self.spacing_m / c_l

@@ -11,7 +11,6 @@ from ..analysis.attribution import Stage, attribute, totals
 from ..analysis.dumps import read_frame
 from ..analysis.erodents import COL, read_trajectories, run_erodent_shapes, trajectory_files
 from ..analysis.removal import held_base_ids
-from ..spec.materials import target_material
 from .rundir import write_json_atomic
 
 COLUMNS = ("id", "x", "y", "d_sph_D")
@@ -30,7 +29,7 @@ def single_impact_fragments(run_dir: Path, spec) -> dict:
     trajectories = read_trajectories(trajectory_files(run_dir))
     t_end = float(max(rows[-1, COL["time"]] for rows in trajectories.values()))
     stage = Stage(1, ids, initial.stack("x", "y"), final.stack("x", "y"), final["d_sph_D"], (1,), 0.0, t_end)
-    mass = target_material(spec.target_material).density * dx * dx * spec.thickness_m
+    mass = spec.material().density * dx * dx * spec.thickness_m
     anchors = held_base_ids(ids, initial["y"], dx)
     fragments = attribute([stage], trajectories, run_erodent_shapes(run_dir), anchors, dx,
                           float(initial["y"].max() + 0.5 * dx), mass)
