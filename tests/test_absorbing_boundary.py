@@ -82,3 +82,24 @@ def test_bad_arguments_are_named(lammps, tmp_path, args, expected):
                       + f"fix hold all sph/solid/absorbing {args}\nrun 1\n")
     result = lammps(script, check=False)
     assert not result.ok and expected in result.error_message()
+
+
+def test_a_2d_rhomboid_scene_runs_on_absorbing_faces_with_its_energy_balanced(tmp_path):
+    """tests/scenes/square_60um.toml with target.boundary = "absorbing": the rendered input uses
+    the fix on every face but the top, the waves take a measurable share of the impact energy
+    (> 0.1 %), and the balance including it stays within 1 % (the held base does no work, so
+    without the tally the absorbed share would read as an energy loss)."""
+    import json
+
+    from erosim.cli import main as cli
+
+    scene = tmp_path / "absorbing.toml"
+    scene.write_text(datafiles.SQUARE_60UM.read_text().replace("spacing_um = 60", "spacing_um = 60\nboundary = \"absorbing\""))
+    out = tmp_path / "out"
+    assert cli(["run", str(scene), "--out", str(out), "--np", "1", "--no-progress"]) == 0
+    (run_dir,) = [p for p in out.iterdir() if p.is_dir()]
+    assert "fix hold all sph/solid/absorbing" in (run_dir / "log.lammps").read_text()
+    e = read_ave_time(run_dir / "energy.txt")
+    assert e["v_EBOUND"][-1] > 1e-3 * e["v_etot"][0]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["energy_drift_percent"] < 1.0 and summary["depth_um"] > 0.0

@@ -396,6 +396,10 @@ MINIMAL = '[scene]\nname = "t"\n[erodent]\nspeed_mps = 30\n'
     ('[scene]\nkind = "rhomboid_2d"\n[erodent]\nspeed_mps = 30\n', "scene.name: Field required"),
     (MINIMAL + "[target]\nwidth_um = -6000\n", "target.width_um"),
     (MINIMAL + "[physics]\nkernel = 'gauss'\n", "physics.kernel: Input should be 'wendland' or 'cubic' (got 'gauss')"),
+    (MINIMAL + "[target]\nboundary = 'free'\n", "target.boundary: Input should be 'held' or 'absorbing' (got 'free')"),
+    (MINIMAL.replace('"t"', '"t"\nkind = "sequence_2d"') + "[target]\nboundary = 'absorbing'\n"
+     "[sequence]\nn_erodents = 2\nimpact_width_um = 100\nseed = 1\n",
+     "target.boundary = \"absorbing\" is not available for scene.kind sequence_2d yet (allowed: held)"),
 ])
 def test_bad_scenes_stop_erosim_run_before_any_directory(tmp_path, capsys, text, expected):
     scene = tmp_path / "s.toml"
