@@ -12,12 +12,11 @@ reference accepted runs within about 3 %).  A sequence run writes ``energy.<k>.t
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
 
-from .lammps_output import read_ave_time
+from .lammps_output import read_ave_time, run_parts
 
 NAMES = {"time": "v_t", "target_kinetic": "c_en[1]", "internal": "c_en[2]", "plastic": "c_en[4]",
          "viscous": "c_en[6]", "erodent_kinetic": "f_ero[4]", "contact": "f_ero[1]", "sliding": "f_ero[2]",
@@ -25,12 +24,7 @@ NAMES = {"time": "v_t", "target_kinetic": "c_en[1]", "internal": "c_en[2]", "pla
 
 
 def energy_files(run_dir: str | Path) -> list[Path]:
-    run_dir = Path(run_dir)
-    parts = sorted((int(m.group(1)), p) for p in run_dir.glob("energy.*.txt")
-                   if (m := re.fullmatch(r"energy\.(\d+)\.txt", p.name)))
-    if parts:
-        return [p for _, p in parts]
-    return [run_dir / "energy.txt"] if (run_dir / "energy.txt").is_file() else []
+    return run_parts(run_dir, "energy")
 
 
 def energy_histories(run_dir: str | Path) -> dict[str, np.ndarray]:

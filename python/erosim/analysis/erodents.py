@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from .lammps_output import run_parts
 
 TRAJECTORY_COLUMNS = ("step", "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "qw", "qx", "qy",
                       "qz", "fx", "fy", "fz", "ke", "contacts", "active")
@@ -31,14 +32,9 @@ COL = {name: i for i, name in enumerate(TRAJECTORY_COLUMNS)}
 
 def trajectory_files(run_dir: str | Path) -> list[Path]:
     """erodent.txt, or erodent.<k>.txt in order of k (a sequence run and its resumes)."""
-    run_dir = Path(run_dir)
-    parts = sorted((int(m.group(1)), p) for p in run_dir.glob("erodent.*.txt")
-                   if (m := re.fullmatch(r"erodent\.(\d+)\.txt", p.name)))
-    if parts:
-        return [p for _, p in parts]
-    single = run_dir / "erodent.txt"
-    if single.is_file():
-        return [single]
+    files = run_parts(run_dir, "erodent")
+    if files:
+        return files
     raise FileNotFoundError(f"{run_dir}: no erodent trajectory (erodent.txt or erodent.<k>.txt)")
 
 

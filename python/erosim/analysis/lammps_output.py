@@ -2,9 +2,23 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
+
+
+def run_parts(run_dir: str | Path, stem: str, suffix: str = ".txt") -> list[Path]:
+    """The files one output of a run was written to: <stem>.<k><suffix> in order of k (a sequence
+    and its resumes write one per part), else <stem><suffix> when it exists, else []."""
+    run_dir = Path(run_dir)
+    pattern = re.compile(re.escape(stem) + r"\.(\d+)" + re.escape(suffix))
+    parts = sorted((int(m.group(1)), p) for p in run_dir.glob(f"{stem}.*{suffix}")
+                   if (m := pattern.fullmatch(p.name)))
+    if parts:
+        return [p for _, p in parts]
+    single = run_dir / f"{stem}{suffix}"
+    return [single] if single.is_file() else []
 
 
 def read_thermo(log_file: str | Path) -> list[dict[str, np.ndarray]]:
