@@ -204,12 +204,7 @@ void FixSPHSolidAbsorbing::post_force(int /*vflag*/)
     if (!(mask[i] & groupbit) || fl[i] <= 1) continue;
     const int bits = fl[i] - 1;
     double gamma[3] = {0.0, 0.0, 0.0}, kspring[3] = {0.0, 0.0, 0.0};
-    double g_over_r = 0.0;
-    if (spring) {
-      double r2 = 0.0;
-      for (int k = 0; k < dim; k++) r2 += (x0[i][k] - source[k]) * (x0[i][k] - source[k]);
-      g_over_r = area * shear_modulus / std::sqrt(std::fmax(r2, layer * layer));
-    }
+    const double g_over_r = spring ? spring_scale(x0[i]) : 0.0;
     for (int face = 0; face < 2 * dim; face++) {
       if (!(bits & (1 << face))) continue;
       const int axis = face / 2;
@@ -345,6 +340,18 @@ void FixSPHSolidAbsorbing::find_state()
     error->all(FLERR, "fix sph/solid/absorbing: per-atom face flags are missing (fix {})", state_id);
 }
 
+/* ----------------------------------------------------------------------
+   A G / R of a boundary particle (times alpha_n or alpha_t: its spring stiffness), R its
+   reference distance from the wave source, at least the layer
+------------------------------------------------------------------------- */
+
+double FixSPHSolidAbsorbing::spring_scale(const double *x0) const
+{
+  double r2 = 0.0;
+  for (int k = 0; k < domain->dimension; k++) r2 += (x0[k] - source[k]) * (x0[k] - source[k]);
+  return area * shear_modulus / std::sqrt(std::fmax(r2, layer * layer));
+}
+
 /* ---------------------------------------------------------------------- */
 
 double FixSPHSolidAbsorbing::spring_energy()
@@ -356,9 +363,7 @@ double FixSPHSolidAbsorbing::spring_energy()
   double e = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit) || fl[i] <= 1) continue;
-    double r2 = 0.0;
-    for (int k = 0; k < dim; k++) r2 += (x0[i][k] - source[k]) * (x0[i][k] - source[k]);
-    const double g_over_r = area * shear_modulus / std::sqrt(std::fmax(r2, layer * layer));
+    const double g_over_r = spring_scale(x0[i]);
     for (int face = 0; face < 2 * dim; face++) {
       if (!((fl[i] - 1) & (1 << face))) continue;
       for (int k = 0; k < dim; k++) {

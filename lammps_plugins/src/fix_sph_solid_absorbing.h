@@ -44,6 +44,7 @@ class FixSPHSolidAbsorbing : public Fix {
   void assign_faces();
   void find_state();
   double spring_energy();
+  double spring_scale(const double *x0) const;
 };
 
 }    // namespace LAMMPS_NS
