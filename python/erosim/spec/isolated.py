@@ -168,11 +168,11 @@ class IsolatedImpact(TargetPhysics):
         """Values for input_templates/isolated_3d.lmp.j2 (the renderer formats them)."""
         from .materials import target_material
 
-        material = target_material(self.target_material).template_values(
-            self.rate_model, self.thermal_softening, self.damage)
+        target = target_material(self.target_material)
+        material = target.template_values(self.rate_model, self.thermal_softening, self.damage)
         lx, ly, lz = self.target_size()
-        vp, vs = target_material(self.target_material).wave_speeds()
-        return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs, "DX": self.spacing_m, "LX": lx, "LY": ly,
-                "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(), "MU": self.friction,
+        vp, vs = target.wave_speeds()
+        return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
+                "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(), "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
                 "NDUMP": self.dump_every, "CFL": self.cfl}

@@ -98,9 +98,9 @@ class RhomboidImpact(TargetPhysics):
 
     def template_values(self) -> dict:
         """Values for input_templates/rhomboid_2d.lmp.j2 (the renderer formats them)."""
-        material = self.material().template_values(
-            self.rate_model, self.thermal_softening, self.damage)
-        vp, vs = self.material().wave_speeds()
+        target = self.material()
+        material = target.template_values(self.rate_model, self.thermal_softening, self.damage)
+        vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
             "DX": self.spacing_m, "LX": self.target_size()[0], "LY": self.target_size()[1],
             "A": self.angularity_deg, "H": self.long_diagonal_m, "V": self.speed_mps,
