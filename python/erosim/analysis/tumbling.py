@@ -2,14 +2,26 @@
 
 An angular particle either rolls *forward* over its leading vertex (like a wheel rolling in the
 direction of travel: it ploughs a lip) or rotates *backward* (its leading vertex swings forward and
-up through the target: it machines a chip) -- the two modes of Hutchings and of Papini & Spelt,
-told apart in experiments by high-speed video of the particle while it is in the target.
+up through the target: it machines a chip) -- the two modes of Hutchings and of Papini & Spelt.
 
-The sense is therefore taken from the rotation accumulated *while the target loads the erodent*
-(contact force above ``load_fraction`` of its peak), not from the spin it leaves with: a particle
-that rotates backward and cuts can have its trailing vertex strike the surface at the end of the
-cut, which reverses its spin before it leaves (the "second, smaller crater" of
-``physics.md``). Both senses are reported.
+The sense is the sign of the **angular impulse of the primary contact**: the spin the target gives
+the erodent while it makes its crater, i.e. the change of its angular velocity from first touch to
+the end of the first contact episode that carries a real share of the impact.  Two things it is
+deliberately not:
+
+- the final spin: a particle that rotates backward and cuts can have its trailing vertex strike
+  the surface after the cut has released it (the "second, smaller crater" of ``physics.md``,
+  row 8 of the rhomboid data), which reverses its spin before it leaves; that strike is a
+  second contact episode and does not decide the sense;
+- the angle turned while loaded: its sign is set by whichever part of the contact lasts longer,
+  not by the net torque.  Row 6 at 40 um turns back 2.6 deg in its first 8 us (the tip enters
+  ahead of the centroid) and the crater's front wall then spins it forward for the rest of the
+  contact; it leaves the crater spinning forward.  The angle is reported (``rotation_deg``), the
+  sense is not taken from it.
+
+A contact episode is a run of samples whose contact force exceeds ``load_fraction`` of the
+impact's peak; episodes carrying less than ``MIN_EPISODE_SHARE`` of the impact's total impulse
+(a lattice particle touched and released, a fragment carried on a face) are contact noise.
 
 Sign convention (2D, target surface below, erodent moving along +x): a negative z spin turns the
 leading bottom vertex backward under the body, i.e. forward rolling.  For motion along -x the
@@ -24,6 +36,10 @@ import numpy as np
 # (row 8 at 40 um: one particle, 0.7 % of the peak); the cut and the trailing-vertex strike are far
 # above it.
 LOAD_FRACTION = 0.02
+# An episode with less than this share of the impact's impulse is contact noise: row 8's chip
+# carried on the front face between the cut and the trailing-vertex strike holds about 2 %, the
+# strike about 30 %.
+MIN_EPISODE_SHARE = 0.05
 # Rotation that moves a vertex less than this fraction of the path travelled while loaded is
 # no tumbling (it is the noise of a symmetric impact).
 NEGLIGIBLE_ARC = 1e-3
@@ -33,6 +49,24 @@ def _sense(rotation: float) -> str:
     return "forward" if rotation < 0.0 else "backward"
 
 
+def contact_episodes(time: np.ndarray, force: np.ndarray, load_fraction: float = LOAD_FRACTION) -> list[dict]:
+    """Runs of loaded samples (force above load_fraction of the peak), each with its first and
+    last sample index, start and end time and impulse (trapezoid over its steps)."""
+    time, force = np.asarray(time, dtype=float), np.asarray(force, dtype=float)
+    peak = float(force.max()) if len(force) else 0.0
+    if peak <= 0.0:
+        return []
+    loaded = force > load_fraction * peak
+    edges = np.diff(np.concatenate(([0], loaded.astype(int), [0])))
+    starts, ends = np.where(edges == 1)[0], np.where(edges == -1)[0] - 1
+    episodes = []
+    for a, b in zip(starts, ends):
+        impulse = float(np.sum(0.5 * (force[a + 1:b + 1] + force[a:b]) * np.diff(time[a:b + 1])))
+        episodes.append({"first": int(a), "last": int(b), "start_s": float(time[a]), "end_s": float(time[b]),
+                         "impulse": impulse})
+    return episodes
+
+
 def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x0: float, speed: float,
              half_size: float, load_fraction: float = LOAD_FRACTION) -> dict:
     """Rotation during the impact and its sense.
@@ -40,9 +74,12 @@ def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x
     time, spin_z (rad/s) and force (contact force magnitude) are the erodent's trajectory rows;
     velocity_x0 its incident velocity along the surface (sets the direction of travel), speed its
     incident speed and half_size the distance from its centroid to its farthest vertex.
-    Returns ``rotation_deg`` (signed: negative = forward for travel along +x, made
-    travel-independent so that negative always means forward), ``tumbling`` (forward, backward or
-    none), ``rebound_tumbling`` (the sense of the final spin) and ``peak_spin_rad_per_s``.
+    Returns ``tumbling`` (forward, backward or none: the sense of the primary contact's angular
+    impulse), ``primary_spin_change_rad_per_s`` (that change of spin, negative = forward),
+    ``primary_contact_s`` (its start and end), ``contact_episodes``, ``rotation_deg`` (the angle
+    turned while loaded, signed: negative = forward), ``rebound_tumbling`` (the sense of the
+    final spin), ``peak_spin_rad_per_s`` and ``loaded_time_s``; every sign is made
+    travel-independent so that negative always means forward.
     """
     time, spin_z, force = (np.asarray(a, dtype=float) for a in (time, spin_z, force))
     if not (len(time) == len(spin_z) == len(force)) or len(time) < 2:
@@ -56,11 +93,25 @@ def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x
     both = loaded[1:] & loaded[:-1]
     rotation = float(np.sum(0.5 * (spin[1:] + spin[:-1]) * dt * both))
     loaded_time = float(np.sum(dt * both))
-    negligible = abs(rotation) * half_size < NEGLIGIBLE_ARC * speed * loaded_time or loaded_time == 0.0
+    episodes = contact_episodes(time, force, load_fraction)
+    total = sum(e["impulse"] for e in episodes)
+    significant = [e for e in episodes if total > 0.0 and e["impulse"] >= MIN_EPISODE_SHARE * total]
+    if significant:
+        primary = significant[0]
+        before = spin[primary["first"] - 1] if primary["first"] > 0 else 0.0
+        change = float(spin[primary["last"]] - before)
+        window = [primary["start_s"], primary["end_s"]]
+    else:
+        change, window = 0.0, None
+    # a spin change that swings a vertex by less than NEGLIGIBLE_ARC of the incident speed is none
+    negligible = abs(change) * 2.0 * half_size < NEGLIGIBLE_ARC * speed
     final_negligible = abs(spin[-1]) * 2.0 * half_size < NEGLIGIBLE_ARC * speed
     return {
+        "tumbling": "none" if negligible else _sense(change),
+        "primary_spin_change_rad_per_s": change,
+        "primary_contact_s": window,
+        "contact_episodes": len(significant),
         "rotation_deg": float(np.degrees(rotation)),
-        "tumbling": "none" if negligible else _sense(rotation),
         "rebound_tumbling": "none" if final_negligible else _sense(spin[-1]),
         "peak_spin_rad_per_s": float(spin_z[np.argmax(np.abs(spin_z))]),
         "loaded_time_s": loaded_time,

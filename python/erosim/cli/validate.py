@@ -129,7 +129,10 @@ def _run_case(run_dir: str, case: dict, spacing_um: float, nprocs: int, dimensio
     return {"point": int(case["point"]), "depth_um": s["depth_um"], "lip_um": s["lip_um"] if s["lip_um"] > 0 else None,
             "crater_area_um2": s["crater_area_um2"], "crater_volume_mm3": s["crater_volume_mm3"],
             "rebound_speed_mps": s["rebound_speed_mps"], "rebound_angle_deg": s["rebound_angle_deg"],
-            "tumbling": s["tumbling"], "mechanism": s["mechanism"], "removed_particles": s["removed_particles"], "cpu_s": wall * nprocs + (time.process_time() - t0),
+            "tumbling": s["tumbling"], "primary_spin_change_rad_per_s": s["primary_spin_change_rad_per_s"],
+            "rotation_during_impact_deg": s["rotation_during_impact_deg"], "rebound_tumbling": s["rebound_tumbling"],
+            "mechanism": s["mechanism"], "removed_particles": s["removed_particles"],
+            "cpu_s": wall * nprocs + (time.process_time() - t0),
             "wall_s": wall, "particles": s["particles"], "run_dir": str(run_dir)}
 
 

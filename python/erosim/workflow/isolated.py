@@ -82,6 +82,8 @@ def analyze(run_dir: Path) -> dict:
         if rebound > 0 else None,
         "tumbling": turn["tumbling"],
         "rotation_during_impact_deg": turn["rotation_deg"],
+        "primary_spin_change_rad_per_s": turn["primary_spin_change_rad_per_s"],
+        "contact_episodes": turn["contact_episodes"],
         "rebound_tumbling": turn["rebound_tumbling"],
         "removed_particles": int(removed.sum()),
         "removed_mass_kg": mass_target * int(removed.sum()),

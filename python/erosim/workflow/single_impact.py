@@ -139,6 +139,8 @@ def analyze(run_dir: Path) -> dict:
         "final_spin_rad_per_s": float(w_out),
         "tumbling": turn["tumbling"],
         "rotation_during_impact_deg": turn["rotation_deg"],
+        "primary_spin_change_rad_per_s": turn["primary_spin_change_rad_per_s"],
+        "contact_episodes": turn["contact_episodes"],
         "rebound_tumbling": turn["rebound_tumbling"],
         "peak_spin_rad_per_s": turn["peak_spin_rad_per_s"],
         "failed_particles": int((final[:, 8] >= 1.0).sum()),
