@@ -14,14 +14,18 @@ deliberately not:
   row 8 of the rhomboid data), which reverses its spin before it leaves; that strike is a
   second contact episode and does not decide the sense;
 - the angle turned while loaded: its sign is set by whichever part of the contact lasts longer,
-  not by the net torque.  Row 6 at 40 um turns back 2.6 deg in its first 8 us (the tip enters
+  not by the net torque.  Row 6 at 40 um turns back 1.7 deg in its first 6 us (the tip enters
   ahead of the centroid) and the crater's front wall then spins it forward for the rest of the
-  contact; it leaves the crater spinning forward.  The angle is reported (``rotation_deg``), the
+  contact; it leaves the crater spinning forward (-956 rad/s).  The angle is reported (``rotation_deg``), the
   sense is not taken from it.
 
-A contact episode is a run of samples whose contact force exceeds ``load_fraction`` of the
-impact's peak; episodes carrying less than ``MIN_EPISODE_SHARE`` of the impact's total impulse
-(a lattice particle touched and released, a fragment carried on a face) are contact noise.
+A contact episode is a run of samples in which the erodent touches the target (contact force
+above ``TOUCH_FRACTION`` of the impact's peak, i.e. not zero); episodes carrying less than
+``MIN_EPISODE_SHARE`` of the impact's total impulse (a lattice particle touched and released, a
+fragment carried on a face after the impact) are contact noise.  A load threshold would cut one
+contact in two where the force dips late in it: row 6 at 40 um falls below 2 % of its peak for
+0.4 us at 13.9 us while the front wall is still springing back and spinning it forward (-42 rad/s
+up to the dip, -956 rad/s at separation).
 
 Sign convention (2D, target surface below, erodent moving along +x): a negative z spin turns the
 leading bottom vertex backward under the body, i.e. forward rolling.  For motion along -x the
@@ -36,27 +40,31 @@ import numpy as np
 # (row 8 at 40 um: one particle, 0.7 % of the peak); the cut and the trailing-vertex strike are far
 # above it.
 LOAD_FRACTION = 0.02
+# Touching: a force this far below the peak is a numerical zero (the erodent is free).
+TOUCH_FRACTION = 1e-9
 # An episode with less than this share of the impact's impulse is contact noise: row 8's chip
 # carried on the front face between the cut and the trailing-vertex strike holds about 2 %, the
 # strike about 30 %.
 MIN_EPISODE_SHARE = 0.05
-# Rotation that moves a vertex less than this fraction of the path travelled while loaded is
-# no tumbling (it is the noise of a symmetric impact).
-NEGLIGIBLE_ARC = 1e-3
+# A spin change that swings a vertex (2 x half_size from the opposite one) at less than this
+# fraction of the impact speed is no tumbling: the square rows at normal incidence (40 um) pick up
+# 0-12 rad/s from the lattice, 0.13 % of their speed at most; row 6 gets 956 rad/s, 10 % of it.
+NEGLIGIBLE_SPIN = 1e-2
 
 
 def _sense(rotation: float) -> str:
     return "forward" if rotation < 0.0 else "backward"
 
 
-def contact_episodes(time: np.ndarray, force: np.ndarray, load_fraction: float = LOAD_FRACTION) -> list[dict]:
-    """Runs of loaded samples (force above load_fraction of the peak), each with its first and
-    last sample index, start and end time and impulse (trapezoid over its steps)."""
+def contact_episodes(time: np.ndarray, force: np.ndarray, fraction: float = TOUCH_FRACTION) -> list[dict]:
+    """Runs of samples whose force exceeds ``fraction`` of the peak (by default: touching), each
+    with its first and last sample index, start and end time and impulse (trapezoid over its
+    steps)."""
     time, force = np.asarray(time, dtype=float), np.asarray(force, dtype=float)
     peak = float(force.max()) if len(force) else 0.0
     if peak <= 0.0:
         return []
-    loaded = force > load_fraction * peak
+    loaded = force > fraction * peak
     edges = np.diff(np.concatenate(([0], loaded.astype(int), [0])))
     starts, ends = np.where(edges == 1)[0], np.where(edges == -1)[0] - 1
     episodes = []
@@ -75,7 +83,7 @@ def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x
     velocity_x0 its incident velocity along the surface (sets the direction of travel), speed its
     incident speed and half_size the distance from its centroid to its farthest vertex.
     Returns ``tumbling`` (forward, backward or none: the sense of the primary contact's angular
-    impulse), ``primary_spin_change_rad_per_s`` (that change of spin, negative = forward),
+    impulse, none below NEGLIGIBLE_SPIN), ``primary_spin_change_rad_per_s`` (that change of spin, negative = forward),
     ``primary_contact_s`` (its start and end), ``contact_episodes``, ``rotation_deg`` (the angle
     turned while loaded, signed: negative = forward), ``rebound_tumbling`` (the sense of the
     final spin), ``peak_spin_rad_per_s`` and ``loaded_time_s``; every sign is made
@@ -93,7 +101,7 @@ def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x
     both = loaded[1:] & loaded[:-1]
     rotation = float(np.sum(0.5 * (spin[1:] + spin[:-1]) * dt * both))
     loaded_time = float(np.sum(dt * both))
-    episodes = contact_episodes(time, force, load_fraction)
+    episodes = contact_episodes(time, force)
     total = sum(e["impulse"] for e in episodes)
     significant = [e for e in episodes if total > 0.0 and e["impulse"] >= MIN_EPISODE_SHARE * total]
     if significant:
@@ -103,9 +111,8 @@ def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x
         window = [primary["start_s"], primary["end_s"]]
     else:
         change, window = 0.0, None
-    # a spin change that swings a vertex by less than NEGLIGIBLE_ARC of the incident speed is none
-    negligible = abs(change) * 2.0 * half_size < NEGLIGIBLE_ARC * speed
-    final_negligible = abs(spin[-1]) * 2.0 * half_size < NEGLIGIBLE_ARC * speed
+    negligible = abs(change) * 2.0 * half_size < NEGLIGIBLE_SPIN * speed
+    final_negligible = abs(spin[-1]) * 2.0 * half_size < NEGLIGIBLE_SPIN * speed
     return {
         "tumbling": "none" if negligible else _sense(change),
         "primary_spin_change_rad_per_s": change,

@@ -1,0 +1,97 @@
+"""erosim report fidelity: rungs side by side, on hand-built reports whose errors, counts and
+costs can be worked out by hand."""
+
+import json
+
+import pytest
+
+from erosim.analysis.fidelity_table import expected_tumbling, rung_label, rung_summary
+from erosim.analysis.validation_report import reference_predictions
+from erosim.cli import main as cli
+
+CSV = ("point,angularity_deg,v_mps,theta_deg,alpha_deg,depth_um,lip_um,sim_depth_um,sim_lip_um,mechanism\n"
+       "1,45,29,0,90,100,50,110,40,pile-up\n"
+       "6,45,45,14,76,200,200,260,100,pile-up\n"
+       "8,45,45,39,51,80,,120,,chip separation\n")
+
+
+def _row(point, depth, lip, mechanism, tumbling, cpu, meas):
+    m_depth, m_lip, m_mech = meas
+    return {"point": point, "depth_um": depth, "lip_um": lip, "mechanism": mechanism, "tumbling": tumbling,
+            "cpu_s": cpu, "measured_depth_um": m_depth, "measured_lip_um": m_lip, "measured_mechanism": m_mech}
+
+
+MEAS = {1: (100.0, 50.0, "pile-up"), 6: (200.0, 200.0, "pile-up"), 8: (80.0, None, "chip separation")}
+# depth errors +10 %, -25 %, +50 % -> MAPE 28.33 %; lip -20 %, -50 % -> 35 %; 3 of 3 mechanisms;
+# senses: none (right), backward (wrong: pile-up at oblique incidence is forward), backward (right)
+SPH = {"settings": {"fidelity": "sph", "dimension": 2, "spacing_um": 40.0, "rate_model": "cowper_symonds"},
+       "rows": [_row(1, 110.0, 40.0, "pile-up", "none", 50.0, MEAS[1]),
+                _row(6, 150.0, 100.0, "pile-up", "backward", 100.0, MEAS[6]),
+                _row(8, 120.0, 30.0, "chip separation", "backward", 300.0, MEAS[8])]}
+# no lip in the model; depth -20 % each -> 20 %; row 8 called pile-up; every sense right
+RP = {"settings": {"fidelity": "rigid-plastic", "dimension": 2},
+      "rows": [_row(1, 80.0, None, "pile-up", "none", 0.5, MEAS[1]),
+               _row(6, 160.0, None, "pile-up", "forward", 1.5, MEAS[6]),
+               _row(8, 64.0, None, "pile-up", "backward", 2.0, MEAS[8])]}
+
+
+@pytest.fixture()
+def cases(tmp_path):
+    path = tmp_path / "cases.csv"
+    path.write_text(CSV)
+    return path
+
+
+def test_each_rung_is_summarised_as_counted_by_hand(cases):
+    ref = reference_predictions(cases)
+    s = rung_summary(SPH, ref)
+    assert s["depth_mape_percent"] == pytest.approx((10 + 25 + 50) / 3)
+    assert s["lip_mape_percent"] == pytest.approx(35.0)
+    assert (s["mechanisms_right"], s["mechanisms_measured"]) == (3, 3)
+    assert (s["tumbling_right"], s["tumbling_judged"]) == (2, 3)
+    assert s["cpu_s_total"] == 450.0 and s["cpu_s_median_row"] == 100.0
+    r = rung_summary(RP, ref)
+    assert r["depth_mape_percent"] == pytest.approx(20.0) and r["lip_mape_percent"] is None
+    assert (r["mechanisms_right"], r["tumbling_right"]) == (2, 3)
+
+
+def test_expected_sense_follows_the_measured_mechanism():
+    assert expected_tumbling({"alpha_deg": 90.0, "theta_deg": 0.0}, "pile-up") == "none"
+    assert expected_tumbling({"alpha_deg": 76.0, "theta_deg": 14.0}, "pile-up") == "forward"
+    assert expected_tumbling({"alpha_deg": 51.0, "theta_deg": 39.0}, "chip separation") == "backward"
+    assert expected_tumbling({"alpha_deg": 51.0, "theta_deg": 39.0}, None) is None
+
+
+def test_labels_name_the_rung():
+    assert rung_label(RP["settings"]) == "rigid-plastic 2D"
+    assert rung_label(SPH["settings"]) == "SPH 2D, 40 um"
+    assert rung_label({"dimension": 3, "slice_layers": 4, "spacing_um": 60.0, "rate_model": "johnson_cook"}) == \
+        "SPH 3D slice (4 layers), 60 um, johnson_cook rate"
+
+
+def test_the_command_writes_the_table_with_every_rung_and_the_reference_model(tmp_path, cases):
+    paths = []
+    for name, rep in (("rp", RP), ("sph", SPH)):
+        p = tmp_path / f"{name}.json"
+        p.write_text(json.dumps(rep))
+        paths.append(str(p))
+    out = tmp_path / "fidelity.md"
+    assert cli(["report", "fidelity", *paths, "--cases", str(cases), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "| rigid-plastic 2D | 20.0 | - | 2 / 3 | 3 / 3 | 4.0 | 1.50 |" in text
+    assert "| SPH 2D, 40 um | 28.3 | 35.0 | 3 / 3 | 2 / 3 | 450.0 | 100.00 |" in text
+    # the reference model's depth errors: +10, +30, +50 % -> 30 %; lip -20, -50 % -> 35 %
+    assert "depth MAPE 30.0 %, lip MAPE 35.0 %" in text
+    assert "| 6 | 200 | 260 (30) | 160 (-20) | 150 (-25) |" in text
+
+
+def test_reports_that_are_not_validate_reports_are_named(tmp_path, cases, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"rows": [{"depth_um": 1.0}]}))
+    assert cli(["report", "fidelity", str(bad), "-o", str(tmp_path / "x.md")]) != 0
+    assert "bad.json: rows [0] have no 'point'" in capsys.readouterr().err
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(SPH))
+    assert cli(["report", "validation", str(good), str(good), "--cases", str(cases), "-o", str(tmp_path / "y.md")]) != 0
+    assert "give one report (got 2)" in capsys.readouterr().err
+    assert not (tmp_path / "x.md").exists() and not (tmp_path / "y.md").exists()
