@@ -10,7 +10,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 JOBS ?= 2
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
-  speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl
+  speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table
 
 install: $(STAMP) plugin
 
@@ -79,7 +79,25 @@ KERNELS ?= wendland,cubic
 CFLS ?= 0.6,0.3,0.15
 CONVERGENCE = $(VENV)/bin/erosim convergence $(LADDER_SCENE) --tolerance 5% --workers $(JOBS) --out runs/convergence
 
-speed-accuracy: stability cheap-rungs convergence-spacing convergence-kernel convergence-cfl
+speed-accuracy: stability cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows \
+  fidelity-table
+
+# the SPH rungs of the fidelity ladder on the eight validation rows at FIDELITY_SPACING: 2D plane
+# strain and the periodic 3D slice (4 layers), as docs/validation_rhomboid_{2d,slice3d}_<S>um.json
+FIDELITY_SPACING ?= 60
+fidelity-rows: install
+	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FIDELITY_SPACING) \
+	  --workers $(JOBS) --out runs/validation -o docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json
+	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FIDELITY_SPACING) \
+	  --dimension 3 --slice-layers 4 --workers $(JOBS) --out runs/validation \
+	  -o docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json
+
+# docs/fidelity_table.md: every rung's errors, mechanisms, tumbling and cost on the validation
+# rows, assembled from the validate reports in docs/ (it runs nothing)
+FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json \
+  docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_2d_40um.json
+fidelity-table: install
+	$(VENV)/bin/erosim report fidelity $(FIDELITY_REPORTS) -o docs/fidelity_table.md
 
 # the rungs below SPH: rigid-plastic resolution and cost (bench/bench_models.py, as make bench-models),
 # the rigid-plastic validation rows and the analytic curves of docs/fidelity_ladder.md

@@ -178,3 +178,29 @@ def test_a_kernel_ladder_runs_both_kernels_and_reports_every_change(tmp_path):
     text = out.with_suffix(".md").read_text()
     assert all(f"### {LABELS[o]}" in text for o in OUTPUTS) and "| cubic |" in text
     assert out.with_suffix(".png").stat().st_size > 1000
+    # an interrupted ladder: the cubic member lost its results; --resume reruns only that member
+    # (the Wendland run's log stays as it was) and gives the same report
+    import shutil
+
+    first_log = (edir / "member-0000" / "log.lammps").stat().st_mtime_ns
+    shutil.rmtree(edir / "member-0001")
+    (edir / "results.json").unlink()
+    again = tmp_path / "again.json"
+    assert cli(["convergence", "--resume", str(edir), "--workers", "1", "-o", str(again)]) == 0
+    resumed = json.loads(again.read_text())
+    assert (edir / "member-0000" / "log.lammps").stat().st_mtime_ns == first_log
+    assert resumed["settings"] == report["settings"] and resumed["setting"] == "physics.kernel"
+    for name in OUTPUTS:   # serial runs are deterministic
+        assert resumed["outputs"][name]["values"] == report["outputs"][name]["values"]
+    assert "--resume" in resumed["command"]
+
+
+def test_resume_refuses_what_is_not_a_ladder(tmp_path, capsys):
+    assert cli(["convergence", "--resume", str(tmp_path)]) == 2
+    assert "not a ladder directory (no plan.json)" in capsys.readouterr().err
+    (tmp_path / "plan.json").write_text(json.dumps({"base": {}, "vary": [["a.b", [1, 2]], ["c.d", [3, 4]]],
+                                                    "members": []}))
+    assert cli(["convergence", "--resume", str(tmp_path)]) == 2
+    assert "varies one setting" in capsys.readouterr().err
+    assert cli(["convergence", str(datafiles.SQUARE_60UM)]) == 2
+    assert "give a scene file and --vary, or --resume DIR" in capsys.readouterr().err

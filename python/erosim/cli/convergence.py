@@ -25,8 +25,10 @@ OUTPUTS = ["depth_um", "lip_um", "crater_area_um2", "rebound_speed_mps", "reboun
 
 def add_parser(sub):
     p = sub.add_parser("convergence", help="convergence ladder of a setting with cost and Richardson estimates")
-    p.add_argument("scene", help="a rhomboid_2d scene file")
-    p.add_argument("--vary", required=True,
+    p.add_argument("scene", nargs="?", help="a rhomboid_2d scene file (not needed with --resume)")
+    p.add_argument("--resume", help="ladder directory of an interrupted run: runs its unfinished members "
+                                     "and writes the report (scene, --vary and --set are those it was made with)")
+    p.add_argument("--vary",
                    help="one setting, e.g. target.spacing_um=60,40,20,10, run.cfl=0.6,0.3,0.15 or "
                         "physics.kernel=wendland,cubic (categorical: the first value is the reference)")
     p.add_argument("--set", action="append", default=[], help="override for every run, e.g. target.spacing_um=60")
@@ -86,7 +88,33 @@ def _value(summary: dict, output: str) -> float:
 
 def _command(args) -> str:
     return (f"erosim convergence {args.scene} --vary {args.vary}" + "".join(f" --set {s}" for s in args.set)
-            + f" --tolerance {args.tolerance}" + (f" -o {args.output}" if args.output else ""))
+            + f" --tolerance {args.tolerance}" + (f" -o {args.output}" if args.output else "")
+            + (f"  (completed with --resume {args.resume})" if getattr(args, "resume", None) else ""))
+
+
+def _resumed(args):
+    """The scene, ladder and overrides an existing ladder directory was made with (its plan.json,
+    written by a plain run); args.scene/vary/set are filled in from it for the report."""
+    import json
+
+    from ..spec.scene import Scene
+
+    edir = Path(args.resume)
+    plan_path = edir / "plan.json"
+    if not plan_path.is_file():
+        raise FileNotFoundError(f"--resume {edir}: not a ladder directory (no plan.json)")
+    plan = json.loads(plan_path.read_text())
+    if len(plan.get("vary", [])) != 1:
+        raise ValueError(f"--resume {edir}: a convergence ladder varies one setting (this plan varies "
+                         f"{len(plan.get('vary', []))})")
+    (key, values), = plan["vary"]
+    if args.vary or args.set:
+        raise ValueError("--resume: the ladder's --vary and --set are in its plan.json; give neither")
+    overrides = plan.get("convergence", {}).get("overrides", {})
+    args.scene = plan.get("convergence", {}).get("scene_file", str(edir / "plan.json"))
+    args.vary = f"{key}=" + ",".join(str(v) for v in values)
+    args.set = [f"{k}={v}" for k, v in overrides.items()]
+    return Scene(**plan["base"]), key, overrides, edir
 
 
 def build_report(args, scene, key: str, settings: list, summaries: list[dict], overrides: dict, tol: float,
@@ -106,14 +134,20 @@ def build_report(args, scene, key: str, settings: list, summaries: list[dict], o
 
 
 def main(args) -> int:
-    scene = load_scene(args.scene)
-    if scene.scene.kind != "rhomboid_2d":
-        raise ValueError(f"{args.scene}: erosim convergence runs rhomboid_2d scenes (got {scene.scene.kind})")
     tol = parse_tolerance(args.tolerance)
-    key, values = _ladder(args.vary)
-    overrides = _overrides(args.set, key)
-    base = _with_overrides(tomllib.loads(Path(args.scene).read_text()), overrides)
-    edir = ensemble.create(args.out, base, [(key, values)])
+    if getattr(args, "resume", None):
+        scene, key, overrides, edir = _resumed(args)
+    else:
+        if not args.scene or not args.vary:
+            raise ValueError("give a scene file and --vary, or --resume DIR")
+        scene = load_scene(args.scene)
+        if scene.scene.kind != "rhomboid_2d":
+            raise ValueError(f"{args.scene}: erosim convergence runs rhomboid_2d scenes (got {scene.scene.kind})")
+        key, values = _ladder(args.vary)
+        overrides = _overrides(args.set, key)
+        base = _with_overrides(tomllib.loads(Path(args.scene).read_text()), overrides)
+        edir = ensemble.create(args.out, base, [(key, values)],
+                               extra={"convergence": {"scene_file": args.scene, "overrides": overrides}})
     results = ensemble.run(edir, workers=args.workers)
     members = sorted(results.items(), key=lambda kv: int(kv[0]))      # in the order --vary lists them
     failed = [f"{v['variations'][key]} ({v.get('error', 'no summary')})" for _, v in members if "summary" not in v]

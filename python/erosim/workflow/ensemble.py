@@ -90,13 +90,15 @@ def _run_member(ensemble_dir: str, entry: dict) -> dict:
     return summary
 
 
-def create(out: str | Path, base: dict, vary: list[tuple[str, list]], members: list[dict] | None = None) -> Path:
+def create(out: str | Path, base: dict, vary: list[tuple[str, list]], members: list[dict] | None = None,
+           extra: dict | None = None) -> Path:
     """A new ensemble directory with every member prepared; members (from plan_variants) replace
-    the product of vary when given."""
+    the product of vary when given; extra entries (what a caller needs to resume it) go into
+    plan.json beside the plan."""
     members = plan(base, vary) if members is None else members
     name = Scene(**base).scene.name
     ensemble_dir = new_run_dir(out, f"{name}-ensemble")
-    write_json_atomic(ensemble_dir / "plan.json", {"base": base, "vary": vary, "members": members})
+    write_json_atomic(ensemble_dir / "plan.json", {**(extra or {}), "base": base, "vary": vary, "members": members})
     for m in members:
         d = ensemble_dir / f"member-{m['member']:04d}"
         d.mkdir()
