@@ -41,6 +41,26 @@ def test_a_backward_turn_reversed_within_one_contact_is_forward():
     assert r["tumbling"] == "forward" and r["primary_spin_change_rad_per_s"] == pytest.approx(-200.0, rel=1e-9)
 
 
+def test_a_dip_in_the_force_does_not_end_the_contact():
+    # row 6 at 40 um: the force dips below 2 % of its peak at 5 us and the front wall, springing
+    # back with 5 % of the peak (1 % of the impulse), goes on spinning the body forward
+    spin = np.where(T < 3e-6, _ramp(1e-6, 3e-6, 0.0, 1000.0), _ramp(3e-6, 6e-6, 1000.0, -300.0))
+    force = _loaded(1e-6, 5e-6) + _loaded(5.2e-6, 6e-6, force=5e3) + _loaded(5.01e-6, 5.19e-6, force=1e3)
+    r = tumbling(T, spin, force, velocity_x0=10.0, speed=40.0, half_size=HALF)
+    assert r["contact_episodes"] == 1 and r["primary_contact_s"] == pytest.approx([1e-6, 6e-6], abs=1e-12)
+    assert r["tumbling"] == "forward" and r["primary_spin_change_rad_per_s"] == pytest.approx(-300.0, rel=1e-9)
+
+
+def test_a_chip_carried_between_cut_and_strike_does_not_join_them():
+    # row 8 at 20 um: one chip particle pushes with 1 % of the peak from the end of the cut until
+    # the trailing vertex strikes
+    spin = np.where(T < 6e-6, _ramp(1e-6, 5e-6, 0.0, 1000.0), _ramp(6e-6, 7e-6, 1000.0, -500.0))
+    force = _loaded(1e-6, 5e-6) + _loaded(5.01e-6, 5.99e-6, force=1e3) + _loaded(6e-6, 7e-6)
+    r = tumbling(T, spin, force, velocity_x0=10.0, speed=40.0, half_size=HALF)
+    assert r["contact_episodes"] == 2 and r["tumbling"] == "backward"
+    assert r["primary_spin_change_rad_per_s"] == pytest.approx(1000.0, rel=1e-9)
+
+
 def test_travel_along_minus_x_swaps_the_sense():
     spin = _ramp(1e-6, 5e-6, 0.0, 1000.0)
     r = tumbling(T, spin, _loaded(1e-6, 5e-6), velocity_x0=-10.0, speed=40.0, half_size=HALF)
