@@ -78,11 +78,20 @@ def test_the_command_writes_the_table_with_every_rung_and_the_reference_model(tm
     out = tmp_path / "fidelity.md"
     assert cli(["report", "fidelity", *paths, "--cases", str(cases), "-o", str(out)]) == 0
     text = out.read_text()
-    assert "| rigid-plastic 2D | 20.0 | - | 2 / 3 | 3 / 3 | 4.0 | 1.50 |" in text
-    assert "| SPH 2D, 40 um | 28.3 | 35.0 | 3 / 3 | 2 / 3 | 450.0 | 100.00 |" in text
+    assert "| rigid-plastic 2D | 3 | 20.0 | - | 2 / 3 | 3 / 3 | 4.0 | 1.50 |" in text
+    assert "| SPH 2D, 40 um | 3 | 28.3 | 35.0 | 3 / 3 | 2 / 3 | 450.0 | 100.00 |" in text
     # the reference model's depth errors: +10, +30, +50 % -> 30 %; lip -20, -50 % -> 35 %
     assert "depth MAPE 30.0 %, lip MAPE 35.0 %" in text
     assert "| 6 | 200 | 260 (30) | 160 (-20) | 150 (-25) |" in text
+
+
+def test_a_failed_row_is_left_out_of_its_rung(cases):
+    failed = {"settings": SPH["settings"], "rows": SPH["rows"][:2] + [
+        {"point": 8, "error": "lmp exited with status 1", "depth_um": None, "mechanism": None, "tumbling": None,
+         "cpu_s": None, "measured_depth_um": 80.0, "measured_lip_um": None, "measured_mechanism": "chip separation"}]}
+    s = rung_summary(failed, reference_predictions(cases))
+    assert s["rows"] == 2 and s["depth_mape_percent"] == pytest.approx((10 + 25) / 2)
+    assert (s["mechanisms_right"], s["mechanisms_measured"]) == (2, 2) and s["cpu_s_total"] == 150.0
 
 
 def test_reports_that_are_not_validate_reports_are_named(tmp_path, cases, capsys):

@@ -57,3 +57,33 @@ def test_rows_are_checked_before_anything_runs(tmp_path):
     ok.write_text("point,angularity_deg,v_mps,theta_deg,alpha_deg,h_mm,target\n3,30,29,0,90,6.0,ofhc_copper\n")
     case = read_cases(ok)[0]
     assert case["h_mm"] == 6.0 and case["target"] == "ofhc_copper" and case["measured_depth_um"] is None
+
+
+def _run_or_fail(run_dir, case, *args):
+    """Stands in for a LAMMPS run: point 2 fails as a crashed run would, point 1 gives a row."""
+    if int(case["point"]) == 2:
+        raise RuntimeError("lmp exited with status 1")
+    return {"point": 1, "depth_um": 120.0, "lip_um": 40.0, "crater_area_um2": 1.0, "crater_volume_mm3": 1.0,
+            "rebound_speed_mps": 1.0, "rebound_angle_deg": 90.0, "tumbling": "none", "mechanism": "pile-up",
+            "removed_particles": 0, "cpu_s": 1.0, "wall_s": 1.0, "particles": 10, "run_dir": run_dir}
+
+
+def test_a_failed_row_is_recorded_and_the_others_are_kept(tmp_path, monkeypatch, capsys):
+    """Standards: a failure never loses results already made. Row 2's run fails; the report is
+    still written, with row 1's numbers and MAPE from row 1 alone, row 2 carrying its error, and
+    the command exits non-zero naming it."""
+    import erosim.cli.validate as validate
+
+    monkeypatch.setattr(validate, "_run_case", _run_or_fail)
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    out = tmp_path / "report.json"
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(out), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 1
+    rep = json.loads(out.read_text())
+    ok, failed = rep["rows"]
+    assert ok["depth_um"] == 120.0 and failed["point"] == 2 and "status 1" in failed["error"]
+    assert failed["depth_um"] is None and failed["mechanism"] is None
+    assert rep["mape_percent"]["depth_um"] == pytest.approx(100 * (120 / 114 - 1))
+    assert (rep["mechanisms_right"], rep["mechanisms_total"]) == (1, 1)
+    assert "point 2 failed (lmp exited with status 1)" in capsys.readouterr().err

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -132,7 +133,9 @@ def _run_case(run_dir: str, case: dict, spacing_um: float, nprocs: int, dimensio
             "tumbling": s["tumbling"], "primary_spin_change_rad_per_s": s["primary_spin_change_rad_per_s"],
             "rotation_during_impact_deg": s["rotation_during_impact_deg"], "rebound_tumbling": s["rebound_tumbling"],
             "mechanism": s["mechanism"], "removed_particles": s["removed_particles"],
-            "cpu_s": wall * nprocs + (time.process_time() - t0),
+            # the CPU the LAMMPS ranks used (wall x ranks only where a run predates that record), plus
+            # this process's analysis: wall time would charge a shared machine's waiting to the rung
+            "cpu_s": (single_impact.cpu_seconds(run_dir) or wall * nprocs) + (time.process_time() - t0),
             "wall_s": wall, "particles": s["particles"], "run_dir": str(run_dir)}
 
 
@@ -154,7 +157,12 @@ def main(args) -> int:
     with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
         futures = [pool.submit(_run_case, str(d), c, args.spacing_um, args.np, args.dimension, args.slice_layers,
                                args.rate_model) for d, c in zip(dirs, cases)]
-        rows = [fut.result() for fut in futures]
+        rows = []
+        for fut, case, d in zip(futures, cases, dirs):
+            try:
+                rows.append(fut.result())
+            except Exception as exc:      # one failed row must not lose the others: record it
+                rows.append(failed_row(case, d, exc))
     report = _report(cases, rows, {"fidelity": "sph", "spacing_um": args.spacing_um, "dimension": args.dimension,
                                    "slice_layers": args.slice_layers if args.dimension == 3 else None,
                                    "rate_model": args.rate_model, "thermal_softening": True, "damage": True,
@@ -162,7 +170,23 @@ def main(args) -> int:
                                    **_material_settings(cases)})
     write_json_atomic(args.output, report)
     _print(report, args.output)
-    return 0
+    failed = [r for r in rows if r.get("error")]
+    for r in failed:
+        print(f"erosim validate: point {r['point']} failed ({r['error']}); see {r['run_dir']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+# what a row of the report carries; a failed row has each of them None
+ROW_KEYS = ("depth_um", "lip_um", "crater_area_um2", "crater_volume_mm3", "rebound_speed_mps", "rebound_angle_deg",
+            "tumbling", "primary_spin_change_rad_per_s", "rotation_during_impact_deg", "rebound_tumbling",
+            "mechanism", "removed_particles", "cpu_s", "wall_s", "particles")
+
+
+def failed_row(case: dict, run_dir: Path, exc: Exception) -> dict:
+    """The report row of a case whose run or analysis failed: its error and run directory, every
+    quantity None (so MAPE and counts skip it)."""
+    return {"point": int(case["point"]), **{k: None for k in ROW_KEYS}, "error": str(exc) or type(exc).__name__,
+            "run_dir": str(run_dir)}
 
 
 def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
@@ -177,7 +201,7 @@ def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
     for m in ("depth_um", "lip_um"):
         errs = [abs(r["error_percent_" + m]) for r in rows if r["error_percent_" + m] is not None]
         mape[m] = sum(errs) / len(errs) if errs else None
-    mech = [r for r in rows if r["measured_mechanism"]]
+    mech = [r for r in rows if r["measured_mechanism"] and not r.get("error")]
     return {"rows": rows, "mape_percent": mape,
             "mechanisms_right": sum(r["mechanism"] == r["measured_mechanism"] for r in mech),
             "mechanisms_total": len(mech), "settings": settings}
@@ -214,6 +238,9 @@ def _material_settings(cases: list[dict]) -> dict:
 def _print(report: dict, output) -> None:
     rows, mape = report["rows"], report["mape_percent"]
     for r in rows:
+        if r.get("error"):
+            print(f"point {r['point']}: failed ({r['error']})")
+            continue
         print(f"point {r['point']}: depth {r['depth_um']:.0f} um (measured {r['measured_depth_um']}), lip "
               f"{r['lip_um'] if r['lip_um'] is None else round(r['lip_um'])} um (measured {r['measured_lip_um']}), "
               f"{r['mechanism']}, {r['tumbling']} tumbling, {r['cpu_s']:.3g} CPU s")
