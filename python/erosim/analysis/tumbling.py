@@ -43,7 +43,7 @@ LOAD_FRACTION = 0.02
 MIN_EPISODE_SHARE = 0.05
 # A spin change that swings a vertex (2 x half_size from the opposite one) at less than this
 # fraction of the impact speed is no tumbling: the square rows at normal incidence (40 um) pick up
-# 0-12 rad/s from the lattice, 0.13 % of their speed at most; row 6 gets 956 rad/s, 10 % of it.
+# 0-12 rad/s from the lattice, 0.13 % of their speed at most; row 6 gets -898 rad/s, 9.5 % of it.
 NEGLIGIBLE_SPIN = 1e-2
 
 
