@@ -73,7 +73,10 @@ stability: install
 # spacing (SPACINGS), kernel (KERNELS at LADDER_SPACING) and time-step factor (CFLS at
 # LADDER_SPACING), each writing docs/convergence_<name>.{json,md,png}.
 LADDER_SCENE ?= workflows/rhomboid_2d/row2.toml
-SPACINGS ?= 80,60,40
+SPACINGS ?= 60,40,20
+# the spacing ladder runs with the artificial stress on at every rung: without it the 20 um
+# target splits open below the tip (the SPH tensile instability; docs/validation_rhomboid_2d_40um.md)
+SPACING_LADDER_SET ?= physics.artificial_stress=0.3
 LADDER_SPACING ?= 60
 KERNELS ?= wendland,cubic
 CFLS ?= 0.6,0.3,0.15
@@ -109,7 +112,7 @@ cheap-rungs: install
 	  -o docs/models_al6061_117mps
 
 convergence-spacing: install
-	$(CONVERGENCE) --vary target.spacing_um=$(SPACINGS) -o docs/convergence_spacing.json
+	$(CONVERGENCE) --vary target.spacing_um=$(SPACINGS) --set $(SPACING_LADDER_SET) -o docs/convergence_spacing.json
 
 convergence-kernel: install
 	$(CONVERGENCE) --vary physics.kernel=$(KERNELS) --set target.spacing_um=$(LADDER_SPACING) \
