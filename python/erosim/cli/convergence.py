@@ -10,12 +10,13 @@ and its reference is the first value listed (erosim.analysis.convergence)."""
 
 from __future__ import annotations
 
+import json
 import tomllib
 from pathlib import Path
 
 from ..analysis.convergence import is_ladder, overall, reference_index, study
 from ..analysis.convergence_report import write_markdown, write_pareto
-from ..spec.scene import load_scene
+from ..spec.scene import Scene, load_scene
 from ..workflow import ensemble
 from ..workflow.rundir import write_json_atomic
 
@@ -95,10 +96,6 @@ def _command(args) -> str:
 def _resumed(args):
     """The scene, ladder and overrides an existing ladder directory was made with (its plan.json,
     written by a plain run); args.scene/vary/set are filled in from it for the report."""
-    import json
-
-    from ..spec.scene import Scene
-
     edir = Path(args.resume)
     plan_path = edir / "plan.json"
     if not plan_path.is_file():
