@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .validation_report import QUANTITIES, _error, _fmt, _mape, reference_predictions
+from .validation_report import QUANTITIES, fmt, mape, percent_error, reference_predictions
 
 SENSE_OF_MECHANISM = {"pile-up": "forward", "chip separation": "backward"}
 
@@ -41,14 +41,14 @@ def expected_tumbling(case: dict, mechanism: str | None) -> str | None:
 def rung_summary(report: dict, reference: dict) -> dict:
     """Depth and lip MAPE, mechanisms and tumbling senses right, CPU seconds of one rung."""
     rows = [r for r in report["rows"] if not r.get("error")]      # failed or not run: no row
-    mape = {q: _mape([_error(r.get(q), r.get(f"measured_{q}")) for r in rows]) for q, _ in QUANTITIES}
+    errors = {q: mape([percent_error(r.get(q), r.get(f"measured_{q}")) for r in rows]) for q, _ in QUANTITIES}
     mech = [r for r in rows if r.get("measured_mechanism")]
     senses = [(r.get("tumbling"), expected_tumbling(reference.get(r["point"], {}), r.get("measured_mechanism")))
               for r in rows]
     judged = [(got, want) for got, want in senses if want is not None]
     cpu = [float(r["cpu_s"]) for r in rows if r.get("cpu_s") is not None]
     return {"label": rung_label(report.get("settings", {})), "rows": len(rows),
-            "depth_mape_percent": mape["depth_um"], "lip_mape_percent": mape["lip_um"],
+            "depth_mape_percent": errors["depth_um"], "lip_mape_percent": errors["lip_um"],
             "mechanisms_right": sum(r.get("mechanism") == r.get("measured_mechanism") for r in mech),
             "mechanisms_measured": len(mech),
             "tumbling_right": sum(got == want for got, want in judged), "tumbling_judged": len(judged),
@@ -75,14 +75,14 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
               "| CPU s, median row |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for s in summaries:
-        lines.append(f"| {s['label']} | {s['rows']} | {_fmt(s['depth_mape_percent'], 1)} | {_fmt(s['lip_mape_percent'], 1)} | "
+        lines.append(f"| {s['label']} | {s['rows']} | {fmt(s['depth_mape_percent'], 1)} | {fmt(s['lip_mape_percent'], 1)} | "
                      f"{s['mechanisms_right']} / {s['mechanisms_measured']} | {s['tumbling_right']} / "
-                     f"{s['tumbling_judged']} | {_fmt(s['cpu_s_total'], 1)} | {_fmt(s['cpu_s_median_row'], 2)} |")
-    ref_errs = {q: [_error(reference.get(p, {}).get(q), next((bp[p].get(f"measured_{q}") for bp in by_point
+                     f"{s['tumbling_judged']} | {fmt(s['cpu_s_total'], 1)} | {fmt(s['cpu_s_median_row'], 2)} |")
+    ref_errs = {q: [percent_error(reference.get(p, {}).get(q), next((bp[p].get(f"measured_{q}") for bp in by_point
                                                               if p in bp), None)) for p in points]
                 for q, _ in QUANTITIES}
     lines += ["", f"The reference study's own model (LS-DYNA SPH, the `sim_*` columns): depth MAPE "
-              f"{_fmt(_mape(ref_errs['depth_um']), 1)} %, lip MAPE {_fmt(_mape(ref_errs['lip_um']), 1)} %.",
+              f"{fmt(mape(ref_errs['depth_um']), 1)} %, lip MAPE {fmt(mape(ref_errs['lip_um']), 1)} %.",
               "Errors and counts are over the rows each rung ran (a failed or stopped row is left out), "
               "so rungs with fewer rows are not compared on the same set.",
               "Tumbling is judged against the sense the measured mechanism implies (pile-up: forward, "
@@ -94,10 +94,10 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
         for p in points:
             meas = next((bp[p].get(f"measured_{q}") for bp in by_point if p in bp), None)
             ref = reference.get(p, {}).get(q)
-            cells = [str(p), _fmt(meas), f"{_fmt(ref)} ({_fmt(_error(ref, meas), 0)})"]
+            cells = [str(p), fmt(meas), f"{fmt(ref)} ({fmt(percent_error(ref, meas), 0)})"]
             for bp in by_point:
                 v = bp[p].get(q) if p in bp else None
-                cells.append("-" if v is None else f"{_fmt(v)} ({_fmt(_error(v, meas), 0)})")
+                cells.append("-" if v is None else f"{fmt(v)} ({fmt(percent_error(v, meas), 0)})")
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     lines += ["## Mechanism, tumbling and cost per row", "",
@@ -109,7 +109,7 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
         for bp in by_point:
             r = bp.get(p)
             cells.append("-" if r is None else f"{r.get('mechanism') or '-'}, {r.get('tumbling') or '-'}, "
-                                               f"{_fmt(r.get('cpu_s'), 1)} s")
+                                               f"{fmt(r.get('cpu_s'), 1)} s")
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     out.write_text("\n".join(lines))

@@ -27,16 +27,16 @@ def reference_predictions(cases_csv: str | Path) -> dict[int, dict]:
     return out
 
 
-def _error(pred, meas):
+def percent_error(pred, meas):
     return None if pred is None or meas in (None, 0.0) else 100.0 * (pred - meas) / meas
 
 
-def _mape(errors):
+def mape(errors):
     vals = [abs(e) for e in errors if e is not None]
     return float(np.mean(vals)) if vals else None
 
 
-def _fmt(x, digits=0):
+def fmt(x, digits=0):
     return "-" if x is None else f"{x:.{digits}f}"
 
 
@@ -96,22 +96,22 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
     right = 0
     for r in rows:
         ref = reference.get(r["point"], {})
-        cells = [str(r["point"])] + [_fmt(r.get(k, ref.get(k))) for k in ("v_mps", "alpha_deg", "theta_deg")]
+        cells = [str(r["point"])] + [fmt(r.get(k, ref.get(k))) for k in ("v_mps", "alpha_deg", "theta_deg")]
         for q, _ in QUANTITIES:
             meas = r.get(f"measured_{q}")
-            e_ours, e_ref = _error(r.get(q), meas), _error(ref.get(q), meas)
+            e_ours, e_ref = percent_error(r.get(q), meas), percent_error(ref.get(q), meas)
             errs[q]["ours"].append(e_ours)
             errs[q]["ref"].append(e_ref)
-            cells += [_fmt(meas), _fmt(r.get(q)), _fmt(e_ours, 1), _fmt(ref.get(q)), _fmt(e_ref, 1)]
+            cells += [fmt(meas), fmt(r.get(q)), fmt(e_ours, 1), fmt(ref.get(q)), fmt(e_ref, 1)]
         right += int(r.get("measured_mechanism") == r.get("mechanism"))
         cells += [r.get("measured_mechanism") or "-", r.get("mechanism") or "-", r.get("tumbling") or "-",
-                  _fmt(r.get("cpu_s"))]
+                  fmt(r.get("cpu_s"))]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "| mean absolute error (%) | erosim | reference model |", "| --- | --- | --- |"]
     for q, label in QUANTITIES:
-        lines.append(f"| {label} | {_fmt(_mape(errs[q]['ours']), 1)} | {_fmt(_mape(errs[q]['ref']), 1)} |")
+        lines.append(f"| {label} | {fmt(mape(errs[q]['ours']), 1)} | {fmt(mape(errs[q]['ref']), 1)} |")
     lines += ["", f"Mechanism right in {right} of {len(rows)} rows.  Total CPU time "
-              f"{_fmt(sum(r.get('cpu_s') or 0.0 for r in rows))} s.", "",
+              f"{fmt(sum(r.get('cpu_s') or 0.0 for r in rows))} s.", "",
               f"![predicted against measured]({plot.name})", ""]
     if report.get("notes"):
         lines += ["## Notes", "", *report["notes"], ""]
