@@ -104,3 +104,15 @@ def test_reports_that_are_not_validate_reports_are_named(tmp_path, cases, capsys
     assert cli(["report", "validation", str(good), str(good), "--cases", str(cases), "-o", str(tmp_path / "y.md")]) != 0
     assert "give one report (got 2)" in capsys.readouterr().err
     assert not (tmp_path / "x.md").exists() and not (tmp_path / "y.md").exists()
+
+
+def test_the_validation_report_of_one_rung_has_its_rows_and_errors(tmp_path, cases):
+    """erosim report validation (same helpers): row 6 of the SPH rung, 150 um against 200 (-25 %),
+    the reference model's 260 (+30 %)."""
+    rep = tmp_path / "sph.json"
+    rep.write_text(json.dumps(SPH))
+    out = tmp_path / "validation.md"
+    assert cli(["report", "validation", str(rep), "--cases", str(cases), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "| 6 | 45 | 76 | 14 | 200 | 150 | -25.0 | 260 | 30.0 | 200 | 100 | -50.0 | 100 | -50.0 |" in text
+    assert "Mechanism right in 3 of 3 rows." in text and out.with_suffix(".png").stat().st_size > 1000
