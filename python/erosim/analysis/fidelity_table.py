@@ -56,6 +56,11 @@ def rung_summary(report: dict, reference: dict) -> dict:
             "cpu_s_median_row": float(np.median(cpu)) if cpu else None}
 
 
+def _measured(by_point: list[dict], point: int, key: str):
+    """A measured column of a row, from the first report that ran it (they all carry the same)."""
+    return next((bp[point].get(key) for bp in by_point if point in bp), None)
+
+
 def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out: str | Path) -> Path:
     """Write the table (Markdown) comparing the rungs; returns its path."""
     if not reports:
@@ -75,12 +80,11 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
               "| CPU s, median row |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for s in summaries:
-        lines.append(f"| {s['label']} | {s['rows']} | {fmt(s['depth_mape_percent'], 1)} | {fmt(s['lip_mape_percent'], 1)} | "
-                     f"{s['mechanisms_right']} / {s['mechanisms_measured']} | {s['tumbling_right']} / "
+        lines.append(f"| {s['label']} | {s['rows']} | {fmt(s['depth_mape_percent'], 1)} | "
+                     f"{fmt(s['lip_mape_percent'], 1)} | {s['mechanisms_right']} / {s['mechanisms_measured']} | {s['tumbling_right']} / "
                      f"{s['tumbling_judged']} | {fmt(s['cpu_s_total'], 1)} | {fmt(s['cpu_s_median_row'], 2)} |")
-    ref_errs = {q: [percent_error(reference.get(p, {}).get(q), next((bp[p].get(f"measured_{q}") for bp in by_point
-                                                              if p in bp), None)) for p in points]
-                for q, _ in QUANTITIES}
+    ref_errs = {q: [percent_error(reference.get(p, {}).get(q), _measured(by_point, p, f"measured_{q}"))
+                    for p in points] for q, _ in QUANTITIES}
     lines += ["", f"The reference study's own model (LS-DYNA SPH, the `sim_*` columns): depth MAPE "
               f"{fmt(mape(ref_errs['depth_um']), 1)} %, lip MAPE {fmt(mape(ref_errs['lip_um']), 1)} %.",
               "Errors and counts are over the rows each rung ran (a failed or stopped row is left out), "
@@ -92,7 +96,7 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
                   "| point | measured | reference model | " + " | ".join(labels) + " |",
                   "| " + " | ".join(["---"] * (3 + len(labels))) + " |"]
         for p in points:
-            meas = next((bp[p].get(f"measured_{q}") for bp in by_point if p in bp), None)
+            meas = _measured(by_point, p, f"measured_{q}")
             ref = reference.get(p, {}).get(q)
             cells = [str(p), fmt(meas), f"{fmt(ref)} ({fmt(percent_error(ref, meas), 0)})"]
             for bp in by_point:
@@ -104,7 +108,7 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
               "| point | measured mechanism | expected sense | " + " | ".join(labels) + " |",
               "| " + " | ".join(["---"] * (3 + len(labels))) + " |"]
     for p in points:
-        meas = next((bp[p].get("measured_mechanism") for bp in by_point if p in bp), None)
+        meas = _measured(by_point, p, "measured_mechanism")
         cells = [str(p), meas or "-", expected_tumbling(reference.get(p, {}), meas) or "-"]
         for bp in by_point:
             r = bp.get(p)

@@ -101,14 +101,12 @@ def tumbling(time: np.ndarray, spin_z: np.ndarray, force: np.ndarray, velocity_x
         raise ValueError("tumbling: time, spin and force must be equal-length series of at least two rows")
     travel = 1.0 if velocity_x0 >= 0.0 else -1.0
     spin = travel * spin_z
-    peak = float(force.max())
-    loaded = force > load_fraction * peak if peak > 0.0 else np.zeros(len(time), dtype=bool)
-    dt = np.diff(time)
-    # trapezoid over the steps whose both ends are loaded
-    both = loaded[1:] & loaded[:-1]
-    rotation = float(np.sum(0.5 * (spin[1:] + spin[:-1]) * dt * both))
-    loaded_time = float(np.sum(dt * both))
-    hits = strikes(contact_episodes(time, force, load_fraction))
+    episodes = contact_episodes(time, force, load_fraction)
+    # trapezoid over the steps whose both ends are loaded, i.e. the steps inside an episode
+    turn = 0.5 * (spin[1:] + spin[:-1]) * np.diff(time)
+    rotation = float(sum(turn[e["first"]:e["last"]].sum() for e in episodes))
+    loaded_time = float(sum(e["end_s"] - e["start_s"] for e in episodes))
+    hits = strikes(episodes)
     if hits:
         primary = hits[0]
         before = spin[primary["first"] - 1] if primary["first"] > 0 else 0.0

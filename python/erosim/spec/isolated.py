@@ -173,6 +173,7 @@ class IsolatedImpact(TargetPhysics):
         lx, ly, lz = self.target_size()
         vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
-                "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(), "MU": self.friction,
+                "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
+                "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
                 "NDUMP": self.dump_every, "CFL": self.cfl}
