@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..analysis.validation_report import mape, percent_error
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
 from ..workflow import single_impact
 from ..workflow.rundir import new_run_dir, versions, write_json_atomic
@@ -195,14 +196,11 @@ def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
         for m in ("depth_um", "lip_um"):
             meas, pred = case["measured_" + m], row[m]
             row["measured_" + m] = meas
-            row["error_percent_" + m] = None if meas in (None, 0) or pred is None else 100 * (pred / meas - 1)
+            row["error_percent_" + m] = percent_error(pred, meas)
         row["measured_mechanism"] = case["measured_mechanism"]
-    mape = {}
-    for m in ("depth_um", "lip_um"):
-        errs = [abs(r["error_percent_" + m]) for r in rows if r["error_percent_" + m] is not None]
-        mape[m] = sum(errs) / len(errs) if errs else None
+    errors = {m: mape([r["error_percent_" + m] for r in rows]) for m in ("depth_um", "lip_um")}
     mech = [r for r in rows if r["measured_mechanism"] and not r.get("error")]
-    return {"rows": rows, "mape_percent": mape,
+    return {"rows": rows, "mape_percent": errors,
             "mechanisms_right": sum(r["mechanism"] == r["measured_mechanism"] for r in mech),
             "mechanisms_total": len(mech), "settings": settings}
 
@@ -236,7 +234,7 @@ def _material_settings(cases: list[dict]) -> dict:
 
 
 def _print(report: dict, output) -> None:
-    rows, mape = report["rows"], report["mape_percent"]
+    rows, errors = report["rows"], report["mape_percent"]
     for r in rows:
         if r.get("error"):
             print(f"point {r['point']}: failed ({r['error']})")
@@ -244,4 +242,4 @@ def _print(report: dict, output) -> None:
         print(f"point {r['point']}: depth {r['depth_um']:.0f} um (measured {r['measured_depth_um']}), lip "
               f"{r['lip_um'] if r['lip_um'] is None else round(r['lip_um'])} um (measured {r['measured_lip_um']}), "
               f"{r['mechanism']}, {r['tumbling']} tumbling, {r['cpu_s']:.3g} CPU s")
-    print(f"MAPE depth {mape['depth_um']}, lip {mape['lip_um']}; report {output}")
+    print(f"MAPE depth {errors['depth_um']}, lip {errors['lip_um']}; report {output}")
