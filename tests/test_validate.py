@@ -1,6 +1,7 @@
 """erosim validate rhomboid: any CSV rows in the measured format, report with errors and MAPE."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -87,3 +88,33 @@ def test_a_failed_row_is_recorded_and_the_others_are_kept(tmp_path, monkeypatch,
     assert rep["mape_percent"]["depth_um"] == pytest.approx(100 * (120 / 114 - 1))
     assert (rep["mechanisms_right"], rep["mechanisms_total"]) == (1, 1)
     assert "point 2 failed (lmp exited with status 1)" in capsys.readouterr().err
+
+
+def _record_artificial_stress(run_dir, case, spacing_um, nprocs, dimension, slice_layers, rate_model, eps):
+    """Stands in for a run (in the worker process): writes the epsilon the run's input would get."""
+    from erosim.cli.validate import _spec
+
+    eps_in = _spec(case, spacing_um, dimension, slice_layers, rate_model, eps).template_values()["AS_EPS"]
+    (Path(run_dir) / "as_eps.txt").write_text(repr(eps_in))
+    return _run_or_fail(run_dir, case)
+
+
+def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monkeypatch, capsys):
+    """--artificial-stress is the target's Gray-Monaghan-Swift epsilon for every row (fine 2D
+    spacings need it): the rendered input carries it, the report records it, and a value outside
+    [0, 1] is refused naming the option before anything runs."""
+    import erosim.cli.validate as validate
+
+    monkeypatch.setattr(validate, "_run_case", _record_artificial_stress)
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV)
+    out = tmp_path / "report.json"
+    assert cli(["validate", "rhomboid", str(cases), "--artificial-stress", "0.3", "-o", str(out),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    rep = json.loads(out.read_text())
+    assert (Path(rep["rows"][0]["run_dir"]) / "as_eps.txt").read_text() == "0.3"
+    assert json.loads(out.read_text())["settings"]["artificial_stress"] == 0.3
+    assert cli(["validate", "rhomboid", str(cases), "--artificial-stress", "1.5", "-o", str(tmp_path / "bad.json"),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) != 0
+    assert "--artificial-stress 1.5: must lie in [0, 1]" in capsys.readouterr().err
+    assert not (tmp_path / "bad.json").exists()

@@ -32,6 +32,9 @@ def add_parser(sub):
     p.add_argument("--rate-model", choices=["reference", "cowper_symonds", "johnson_cook", "none"], default="reference",
                    help="reference: Cowper-Symonds where the material has it (the reference study's choice), "
                         "else the Johnson-Cook rate term")
+    p.add_argument("--artificial-stress", type=float, default=0.0, metavar="EPS",
+                   help="Gray-Monaghan-Swift artificial stress epsilon of the target, [0, 1]; 0: off (default). "
+                        "Fine 2D spacings need it (docs/convergence_spacing.md: 0.3 from 20 um down)")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     p.add_argument("--workers", type=int, default=2, help="runs at a time")
     p.add_argument("--out", default="runs")
@@ -104,7 +107,7 @@ def apply_materials(cases: list[dict], materials: str | None, target_name: str |
 
 
 def _spec(case: dict, spacing_um: float, dimension: int = 2, slice_layers: int = 4,
-          rate_model: str = "reference") -> RhomboidImpact:
+          rate_model: str = "reference", artificial_stress: float = 0.0) -> RhomboidImpact:
     """The reference settings (Cowper-Symonds, thermal softening, JC damage, mu = 0.1), falling
     back to the JC rate term and no damage for materials without those data (OFHC copper)."""
     from ..spec.materials import material_file, rigid_material, target_material
@@ -117,13 +120,14 @@ def _spec(case: dict, spacing_um: float, dimension: int = 2, slice_layers: int =
                           thickness_m=1e-3 * case["thickness_mm"], speed_mps=case["v_mps"],
                           alpha_deg=case["alpha_deg"], theta_deg=case["theta_deg"],
                           erodent_density=rigid_material(case["erodent"]).density, target_material=case["target"],
-                          spacing_m=1e-6 * spacing_um, dimension=dimension, slice_layers=slice_layers)
+                          spacing_m=1e-6 * spacing_um, dimension=dimension, slice_layers=slice_layers,
+                          artificial_stress=artificial_stress)
 
 
 def _run_case(run_dir: str, case: dict, spacing_um: float, nprocs: int, dimension: int = 2,
-              slice_layers: int = 4, rate_model: str = "reference") -> dict:
+              slice_layers: int = 4, rate_model: str = "reference", artificial_stress: float = 0.0) -> dict:
     run_dir = Path(run_dir)
-    spec = _spec(case, spacing_um, dimension, slice_layers, rate_model)
+    spec = _spec(case, spacing_um, dimension, slice_layers, rate_model, artificial_stress)
     single_impact.prepare(spec, run_dir)
     t0 = time.process_time()
     wall = single_impact.run(run_dir, nprocs=nprocs, progress=False)
@@ -147,8 +151,12 @@ def main(args) -> int:
                             getattr(args, "target_material", None))
     if getattr(args, "fidelity", "sph") == "rigid-plastic":
         return _main_rigid_plastic(args, cases)
+    eps = getattr(args, "artificial_stress", 0.0)
+    if not 0.0 <= eps <= 1.0:
+        raise ValueError(f"--artificial-stress {eps}: must lie in [0, 1] (0: off)")
     for case in cases:
-        _spec(case, args.spacing_um, args.dimension, args.slice_layers, args.rate_model).template_values()  # all valid first
+        _spec(case, args.spacing_um, args.dimension, args.slice_layers, args.rate_model,
+              eps).template_values()  # all valid first
     root = new_run_dir(args.out, "validate-rhomboid")
     dirs = []
     for case in cases:
@@ -157,7 +165,7 @@ def main(args) -> int:
         dirs.append(d)
     with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
         futures = [pool.submit(_run_case, str(d), c, args.spacing_um, args.np, args.dimension, args.slice_layers,
-                               args.rate_model) for d, c in zip(dirs, cases)]
+                               args.rate_model, eps) for d, c in zip(dirs, cases)]
         rows = []
         for fut, case, d in zip(futures, cases, dirs):
             try:
@@ -166,7 +174,8 @@ def main(args) -> int:
                 rows.append(failed_row(case, d, exc))
     report = _report(cases, rows, {"fidelity": "sph", "spacing_um": args.spacing_um, "dimension": args.dimension,
                                    "slice_layers": args.slice_layers if args.dimension == 3 else None,
-                                   "rate_model": args.rate_model, "thermal_softening": True, "damage": True,
+                                   "rate_model": args.rate_model, "artificial_stress": eps,
+                                   "thermal_softening": True, "damage": True,
                                    "friction": 0.1, "cases": str(args.cases), "versions": versions(),
                                    **_material_settings(cases)})
     write_json_atomic(args.output, report)
