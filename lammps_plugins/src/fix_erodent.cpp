@@ -44,7 +44,7 @@ static constexpr int NCOLS = 20;
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), dtv(0.0), dtf(0.0), contact_energy(0.0),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), reach_rc(-1.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
 {
   // integrates its own bodies, not atoms: no time_integrate flag (the target has its own fix)
@@ -249,7 +249,33 @@ void FixErodent::init()
     const double measure = (dim == 2 && zhi > zlo) ? bodies[e].volume / (zhi - zlo) : bodies[e].volume;
     tunnel_limit[e] = erosim::tunnel_depth_limit(rmax, tunnel_fraction, erosim::equivalent_radius(measure, dim));
   }
+  reach_rc = -1.0;    // the particle radii may have changed since the last run
   reset_dt();
+}
+
+/* ----------------------------------------------------------------------
+   per erodent, the radius about its centroid within which a particle of contact radius rc
+   can touch it: in 3D that of its pieces grown by rc along their face normals, which reaches
+   offset / sin(half the angle) beyond a sharp edge, farther than the bounding radius plus rc
+   (a particle first tested there would start deep in contact and create penalty energy); in
+   2D the bounding radius plus rc, which the unit-thickness extent already makes large
+------------------------------------------------------------------------- */
+
+void FixErodent::update_reach(double rc)
+{
+  if (rc == reach_rc) return;
+  reach.assign(bodies.size(), 0.0);
+  for (size_t e = 0; e < bodies.size(); ++e) {
+    const auto &b = bodies[e];
+    if (domain->dimension == 2) {
+      reach[e] = b.bounding_radius + rc;
+      continue;
+    }
+    for (const auto &piece : b.pieces) reach[e] = std::max(reach[e], erosim::offset_radius(piece, rc));
+    // never below the old bound, and a little slack for rounding
+    reach[e] = std::max(reach[e], b.bounding_radius + rc) * (1.0 + 1e-9);
+  }
+  reach_rc = rc;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -355,6 +381,7 @@ void FixErodent::compute_contacts()
   double rc_max = contact_radius;
   if (contact_radius == 0.0)
     for (int i = 0; i < atom->nlocal; i++) rc_max = std::max(rc_max, atom->radius[i]);
+  update_reach(rc_max);
   std::vector<Frame> frames(active.size());
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (size_t a = 0; a < active.size(); ++a) {
@@ -364,12 +391,12 @@ void FixErodent::compute_contacts()
     fr.x = b.x;
     fr.v = b.v;
     fr.w = erosim::angular_velocity(b.q, b.L, b.principal);
-    const double reach = b.bounding_radius + rc_max;
-    fr.reach2 = reach * reach;
+    const double r = reach[active[a]];
+    fr.reach2 = r * r;
     const double c[3] = {b.x.x, b.x.y, b.x.z};
     for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], c[k] - reach);
-      hi[k] = std::max(hi[k], c[k] + reach);
+      lo[k] = std::min(lo[k], c[k] - r);
+      hi[k] = std::max(hi[k], c[k] + r);
     }
   }
 

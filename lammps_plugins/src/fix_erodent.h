@@ -55,6 +55,8 @@ class FixErodent : public Fix {
   double slip_velocity;        // regularisation of friction below this sliding speed
   double tunnel_fraction;      // tunnelling stop: depth > r_c + fraction * erodent size (0: off)
   std::vector<double> tunnel_limit;    // per erodent, set in init()
+  std::vector<double> reach;           // per erodent: radius within which a particle can touch it
+  double reach_rc;                     // the contact radius `reach` was computed for
   double dtv, dtf;
 
   // energies: this step's penalty energy, accumulated dissipation by friction and damping
@@ -70,6 +72,7 @@ class FixErodent : public Fix {
   void write_trajectory();
   void write_vtk();
   double target_modulus();
+  void update_reach(double rc);
   void stop_if_tunnelling(const std::vector<int> &active, double target_bottom);
 };
 

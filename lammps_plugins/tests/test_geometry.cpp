@@ -167,3 +167,31 @@ TEST(RigidBody, FreeRotationConservesEnergyAndMomentum)
   const double e = 0.5 * (lb.x * lb.x / I.x + lb.y * lb.y / I.y + lb.z * lb.z / I.z);
   EXPECT_NEAR(e, e0, 1e-4 * e0);
 }
+
+TEST(OffsetRadius, OfACubeIsItsGrownCorner)
+{
+  // cube of half side 1 grown by 0.1 along every face normal: corners at 1.1 (+-1, +-1, +-1)
+  ConvexPiece c = box(2.0, 2.0, 2.0);
+  ASSERT_EQ(check_and_build_planes(c, "cube"), "");
+  EXPECT_NEAR(offset_radius(c, 0.1), std::sqrt(3.0) * 1.1, 1e-12);
+}
+
+TEST(OffsetRadius, ReachesBeyondASharpEdgeByOffsetOverSinHalfAngle)
+{
+  // rhombic prism with 20 deg sharp vertices (half angle 10 deg), h = 2, thickness 0.2: grown by
+  // r, its apex edge moves out along x to 1 + r / sin(10 deg), its ends to z = +-(0.1 + r); the
+  // bounding radius plus r (the old contact reach) falls short of it
+  constexpr double pi = 3.14159265358979323846;
+  const double r = 0.01;
+  ConvexPiece p = rhomboid(80.0, 2.0, 0.2);
+  ASSERT_EQ(check_and_build_planes(p, "wedge"), "");
+  const double apex = 1.0 + r / std::sin(10.0 * pi / 180.0);
+  EXPECT_NEAR(offset_radius(p, r), std::hypot(apex, 0.1 + r), 1e-12);
+  double bounding = 0.0;
+  for (const auto &v : p.vertices) bounding = std::max(bounding, norm(v));
+  EXPECT_LT(bounding + r, apex - 0.04);
+  // the grown region really reaches there: touching just inside the apex, not just outside
+  int face;
+  EXPECT_LT(plane_distance(p, {apex - 1e-6, 0.0, 0.0}, face), r);
+  EXPECT_GT(plane_distance(p, {apex + 1e-6, 0.0, 0.0}, face), r);
+}

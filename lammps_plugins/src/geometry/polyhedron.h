@@ -168,6 +168,38 @@ inline double plane_distance(const ConvexPiece &p, const Vec3 &x, int &face)
   return best;
 }
 
+// Radius about the origin of the region in which plane_distance(p, x) < offset: the piece with
+// every face plane pushed out by `offset`, whose vertices lie beyond the piece's own by up to
+// offset / sin(half the edge or vertex angle) at sharp edges, so the bounding radius plus the
+// offset does not contain it.  Brute force over plane triples (the small face counts of erodents).
+inline double offset_radius(const ConvexPiece &p, double offset)
+{
+  const size_t m = p.planes.size();
+  double scale = offset;
+  for (const auto &pl : p.planes) scale = std::max(scale, std::fabs(pl.d));
+  const double tol = 1e-9 * scale;
+  double best = 0.0;
+  for (size_t a = 0; a < m; ++a)
+    for (size_t b = a + 1; b < m; ++b)
+      for (size_t c = b + 1; c < m; ++c) {
+        const Vec3 &na = p.planes[a].n, &nb = p.planes[b].n, &nc = p.planes[c].n;
+        const Vec3 bc = cross(nb, nc);
+        const double det = dot(na, bc);
+        if (std::fabs(det) < 1e-9) continue;    // two of the planes (nearly) parallel: no vertex
+        // Cramer's rule for n_a.x = d_a + offset, n_b.x = ..., n_c.x = ...
+        const Vec3 x = (1.0 / det) * ((p.planes[a].d + offset) * bc + (p.planes[b].d + offset) * cross(nc, na) +
+                                      (p.planes[c].d + offset) * cross(na, nb));
+        bool vertex = true;
+        for (const auto &pl : p.planes)
+          if (dot(pl.n, x) - pl.d > offset + tol) {
+            vertex = false;
+            break;
+          }
+        if (vertex) best = std::max(best, norm(x));
+      }
+  return best;
+}
+
 // Convex hull of a point set (brute force over triples, for the small vertex counts of
 // erodents); faces come out counter-clockwise seen from outside.  Returns "" or the fault.
 inline std::string convex_hull(const std::vector<Vec3> &pts, ConvexPiece &out)

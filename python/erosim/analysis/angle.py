@@ -3,7 +3,7 @@
 Each run directory gives one point (impact angle alpha from the surface, erosion rate as
 removed target mass per erodent mass, dimensionless):
 
-* a ``sequence_2d`` run with a dose curve (``dose.json``) of at least four groups that reaches
+* a ``sequence_2d`` or ``overlapping_3d`` run with a dose curve (``dose.json``) of at least four groups that reaches
   a steady state (:func:`erosim.analysis.dose.steady_state_rate` with r^2 >= ``r2_min``,
   0.995 by default: with the looser 0.98 an incubation stretch of two groups in eight still
   passes as linear and biases the slope by 8 %): the steady-state slope;
@@ -41,7 +41,7 @@ def run_point(run_dir: str | Path, r2_min: float = 0.995) -> dict:
         raise FileNotFoundError(f"{run_dir}: not an erosim run directory (no scene.json)")
     scene = json.loads(scene_path.read_text())
     kind = scene.get("kind")
-    if kind == "sequence_2d":
+    if kind in ("sequence_2d", "overlapping_3d"):
         dose_path = run_dir / "dose.json"
         if not dose_path.is_file():
             raise FileNotFoundError(f"{run_dir}: no dose.json; finish the run (erosim run --resume {run_dir})")
@@ -50,7 +50,7 @@ def run_point(run_dir: str | Path, r2_min: float = 0.995) -> dict:
             raise ValueError(f"{run_dir}: dose.json has no completed group")
         dose = np.array([0.0] + [g["erodent_mass_kg"] for g in groups])
         removed = np.array([0.0] + [g["removed_mass_kg"] for g in groups])
-        point = {"run_dir": str(run_dir), "kind": kind, "alpha_deg": float(scene["single"]["alpha_deg"]),
+        point = {"run_dir": str(run_dir), "kind": kind, "alpha_deg": float((scene.get("single") or scene)["alpha_deg"]),
                  "erodent_mass_kg": float(dose[-1]), "removed_mass_kg": float(removed[-1])}
         if removed[-1] == 0.0:
             point.update({"erosion_rate": 0.0, "rate_source": "no material removed"})
@@ -81,7 +81,7 @@ def run_point(run_dir: str | Path, r2_min: float = 0.995) -> dict:
         return {"run_dir": str(run_dir), "kind": kind, "alpha_deg": float(scene["alpha_deg"]),
                 "erodent_mass_kg": m_erodent, "removed_mass_kg": removed,
                 "erosion_rate": removed / m_erodent, "rate_source": "cumulative ratio"}
-    raise ValueError(f"{run_dir}: scene kind {kind!r} has no erosion rate; allowed: sequence_2d, rhomboid_2d")
+    raise ValueError(f"{run_dir}: scene kind {kind!r} has no erosion rate; allowed: sequence_2d, overlapping_3d, rhomboid_2d")
 
 
 def oka_function(alpha_deg, e90, n1, n2, hardness_gpa):

@@ -8,9 +8,9 @@ import json
 import math
 from pathlib import Path
 
-from ..workflow import isolated, single_impact
+from ..workflow import isolated, overlapping, single_impact
 
-KINDS = ("rhomboid_2d", "sequence_2d", isolated.KIND)
+KINDS = ("rhomboid_2d", "sequence_2d", isolated.KIND, overlapping.KIND)
 
 
 def add_parser(sub):
@@ -61,6 +61,10 @@ def main(args) -> int:
                     raise FileNotFoundError(f"{run_dir}: {needed} is missing; did the run finish? (see lammps.out)")
             analyze = single_impact.analyze if kind == "rhomboid_2d" else isolated.analyze
             print(json.dumps(analyze(run_dir), indent=2, sort_keys=True))
+        elif kind == overlapping.KIND:
+            result = overlapping.analyze(run_dir)
+            print(json.dumps(result["summary"], indent=2, sort_keys=True))
+            print(f"{len(result['impacts'])} impact(s), dose curve in {run_dir / 'dose.json'}")
         else:
             from ..workflow import sequence_analysis
 

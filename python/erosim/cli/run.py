@@ -8,7 +8,7 @@ from pathlib import Path
 from ..atomic import remove_stale_temporaries
 from ..partscale.spec import is_partscale_file
 from ..spec.scene import load_scene
-from ..workflow import ensemble, sample_impacts, sequence, single_impact
+from ..workflow import ensemble, overlapping, sample_impacts, sequence, single_impact
 from ..workflow.run_index import record
 from ..workflow.rundir import new_scene_run_dir, write_json_atomic
 
@@ -32,6 +32,15 @@ def main(args) -> int:
         args.analyze, args.no_plots = None, False
         return partscale.main(args)
     scene = load_scene(args.scene)
+    if scene.scene.kind == "sample_3d" and not scene.sample.isolated:
+        spec = sample_impacts.overlapping_spec(scene, sample_impacts.load_sample(scene, Path(args.scene).parent))
+        run_dir = new_scene_run_dir(args.out, args.scene, scene)
+        print(f"erosim run: {scene.scene.name} -> {run_dir}: {spec.n_particles} overlapping impacts in "
+              f"{spec.n_groups} group(s) of {spec.group_size} on one {spec.target_size()[0] * 1e6:.0f} x "
+              f"{spec.target_size()[1] * 1e6:.0f} x {spec.target_size()[2] * 1e6:.0f} um target")
+        with _failure_recorded(run_dir):
+            overlapping.prepare(spec, run_dir)
+            return _finish_overlapping(run_dir, args.np or scene.run.nprocs)
     if scene.scene.kind == "sample_3d":
         run_dir = new_scene_run_dir(args.out, args.scene, scene)
         with _failure_recorded(run_dir):
@@ -96,6 +105,18 @@ def _finish_sequence(run_dir: Path, nprocs: int) -> int:
     return 0
 
 
+def _finish_overlapping(run_dir: Path, nprocs: int) -> int:
+    overlapping.run(run_dir, nprocs=nprocs)
+    s = overlapping.analyze(run_dir)["summary"]
+    record(run_dir.parent, run_dir, "finished", groups=s["groups_completed"], removed_mass_kg=s["removed_mass_kg"])
+    rate = s["erosion_rate_steady_state"]
+    print(f"{s['groups_completed']} group(s) done: removed {1e6 * s['removed_mass_kg']:.3g} mg after "
+          f"{1e6 * s['erodent_mass_kg']:.3g} mg of erodent (cumulative {s['erosion_rate_cumulative']:.3g} kg/kg, "
+          f"steady state {'not reached' if rate is None else f'{rate:.3g} kg/kg'}); "
+          f"dose.json, analysis.json, results.h5, dose.png")
+    return 0
+
+
 def _finish_sample(run_dir: Path, workers: int, progress: bool) -> int:
     results = ensemble.run(run_dir, workers=workers, progress=progress)
     stats = sample_impacts.finish(run_dir, results)
@@ -124,6 +145,10 @@ def resume(run_dir: Path, nprocs: int, progress: bool) -> int:
     for tmp in remove_stale_temporaries(run_dir):
         print(f"erosim run --resume: removed {tmp.name}, left by a killed writer")
     kind = json.loads(scene.read_text()).get("kind")
+    if kind == overlapping.KIND:
+        print(f"erosim run --resume: {run_dir}: {sequence.completed_groups(run_dir)} group(s) complete, continuing")
+        with _failure_recorded(run_dir):
+            return _finish_overlapping(run_dir, nprocs)
     if kind == "sequence_2d":
         done = sequence.completed_groups(run_dir)
         print(f"erosim run --resume: {run_dir}: {done} group(s) complete, continuing")

@@ -78,6 +78,7 @@ class IsolatedImpact(TargetPhysics):
         "absorbing", description="sides and bottom: non-reflecting viscous-spring boundary, or a held (rigid) base")
     max_time_s: float = Field(2e-6, gt=0.0, le=1.0)
     dump_every: int = Field(500, ge=1, le=10**9)
+    energy_tolerance: float = Field(0.02, gt=0.0, lt=1.0, description="stop when the total energy drifts more")
 
     @field_validator("orientation_quaternion")
     @classmethod
@@ -176,4 +177,4 @@ class IsolatedImpact(TargetPhysics):
                 "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
                 "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
-                "NDUMP": self.dump_every, "CFL": self.cfl}
+                "NDUMP": self.dump_every, "CFL": self.cfl, "ETOL": self.energy_tolerance}

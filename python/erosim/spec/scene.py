@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -17,6 +17,7 @@ from .rhomboid import RhomboidImpact
 from .target_physics import DEFAULT_KERNEL, Kernel
 
 NAME = r"^[A-Za-z0-9_.-]{1,64}$"
+Length_um = Annotated[float, Field(gt=0.0, le=1.0e5)]
 
 
 class SceneError(ValueError):
@@ -95,7 +96,11 @@ class Sample(_Section):
     speed_sd_mps: float = Field(0.0, ge=0.0, le=500.0)
     alpha_deg: float = Field(90.0, gt=0.0, le=90.0)
     material: str = Field("alumina", pattern=r"^[A-Za-z0-9_]{1,64}$")
-    isolated: bool = True
+    isolated: bool = Field(True, description="false: overlapping impacts of the particles on one target, in groups")
+    group_size: int = Field(3, ge=1, le=1000, description="overlapping: particles launched together")
+    impact_area_um: tuple[Length_um, Length_um] | None = Field(
+        None, description="overlapping: impact points uniform over this x by y area about the target centre")
+    group_time_us: float | None = Field(None, gt=0.0, le=1.0e6, description="overlapping: None from the sizes and speeds")
     max_time_us: float = Field(3.0, gt=0.0, le=1.0e4)
     dump_every: int = Field(500, ge=1, le=10**9)
     workers: int = Field(2, ge=1, le=4096)
@@ -171,9 +176,12 @@ def _check_kind(scene: Scene) -> None:
             raise ValueError("scene.kind sample_3d needs a [sample] table")
         if scene.target.dimension != 3:
             raise ValueError("scene.kind sample_3d: target.dimension must be 3")
-        if not scene.sample.isolated:
-            raise ValueError("sample.isolated = false (overlapping impacts) is not available in 3D yet; "
-                             "use scene.kind sequence_2d for overlapping impacts")
+        if not scene.sample.isolated and scene.sample.impact_area_um is None:
+            raise ValueError("sample.isolated = false (overlapping impacts on one target) needs sample.impact_area_um "
+                             "= [x, y], the area the impact points are spread over (um)")
+        if scene.sample.isolated and (scene.target.width_um or scene.target.depth_um):
+            raise ValueError("target.width_um and target.depth_um apply to overlapping impacts "
+                             "(sample.isolated = false); isolated impacts size their targets automatically")
         if scene.target.materials_file is not None:
             raise ValueError("target.materials_file is not available for scene.kind sample_3d yet; "
                              "copy the material table into data/materials.toml")

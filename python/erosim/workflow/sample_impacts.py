@@ -15,6 +15,7 @@ import numpy as np
 
 from ..samples import powder, read_sample
 from ..spec.isolated import IsolatedImpact, Piece
+from ..spec.overlapping import OverlappingImpacts, SampleParticle
 from ..spec.materials import rigid_material
 from ..spec.scene import Scene
 from . import isolated
@@ -63,6 +64,37 @@ def member_specs(scene: Scene, sample: dict) -> list[IsolatedImpact]:
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{where}: {exc}") from None
     return specs
+
+
+def overlapping_spec(scene: Scene, sample: dict) -> OverlappingImpacts:
+    """The overlapping impacts of the sample's first n_particles on one target (sample.isolated
+    = false), speeds drawn from the seed as for the isolated impacts."""
+    s, t, p = scene.sample, scene.target, scene.physics
+    particles = sample["particles"][: s.n_particles]
+    rng = np.random.default_rng([s.seed, 117])
+    speeds = np.clip(rng.normal(s.speed_mps, s.speed_sd_mps, len(particles)), 0.2 * s.speed_mps, None)
+    members = []
+    for rec, speed in zip(particles, speeds):
+        try:
+            members.append(SampleParticle(particle_id=rec["id"], pieces=[Piece(**piece) for piece in rec["pieces"]],
+                                          orientation_quaternion=tuple(rec["orientation_quaternion"]),
+                                          speed_mps=float(speed)))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"sample particle {rec.get('id')}: {exc}") from None
+    size = None
+    if t.width_um is not None or t.depth_um is not None:
+        if t.width_um is None or t.depth_um is None:
+            raise ValueError("overlapping impacts: give both target.width_um (the square surface's side) and "
+                             "target.depth_um, or neither (sized automatically)")
+        size = (1e-6 * t.width_um, 1e-6 * t.width_um, 1e-6 * t.depth_um)
+    return OverlappingImpacts(
+        particles=members, erodent_density=rigid_material(s.material).density, alpha_deg=s.alpha_deg,
+        target_material=t.material, spacing_m=1e-6 * t.spacing_um, group_size=s.group_size,
+        impact_area_m=tuple(1e-6 * a for a in s.impact_area_um), seed=s.seed, target_size_m=size,
+        boundary=t.boundary or "absorbing",
+        group_time_s=None if s.group_time_us is None else 1e-6 * s.group_time_us, dump_every=s.dump_every,
+        friction=scene.contact.friction, rate_model=p.rate_model, thermal_softening=p.thermal_softening,
+        damage=p.damage, viscosity_alpha=p.viscosity_alpha, viscosity_beta=p.viscosity_beta, cfl=scene.run.cfl)
 
 
 def create(ensemble_dir: Path, scene: Scene, scene_file: Path) -> list[dict]:

@@ -1,0 +1,198 @@
+"""Overlapping 3D impacts of sample particles on one target (scene kind sample_3d with
+``sample.isolated = false``): the reference study's erosion-rate scene.
+
+The particles land at points drawn uniformly over an impact area about the origin, launched in
+groups; group g (from 0) is activated at g * group_time.  Without erodent-erodent contact, the
+members of a group must not meet: each one starts a particle size plus a gap farther back along
+the common flight path than the one before, so they arrive one after another, and the group
+time covers the last one's arrival and rebound.  The target surface is z = 0, the particles fly
+along +x and down, as in the isolated scene (spec.isolated), whose geometry each particle reuses.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cached_property
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from .isolated import IsolatedImpact, Piece
+from .target_physics import TargetPhysics
+
+
+class SampleParticle(BaseModel):
+    """One particle of the sample: its convex pieces (um, own frame) and orientation."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    particle_id: int = Field(ge=0, le=10**9)
+    pieces: list[Piece] = Field(min_length=1, max_length=64)
+    orientation_quaternion: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    speed_mps: float = Field(gt=0.0, le=1000.0)
+
+
+class OverlappingImpacts(TargetPhysics):
+    """The particles in launch order; SI units in the field names except particle geometry (um)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    particles: list[SampleParticle] = Field(min_length=1, max_length=100000)
+    erodent_density: float = Field(3800.0, gt=0.0, le=30000.0)
+    alpha_deg: float = Field(90.0, gt=0.0, le=90.0, description="impact angle from the surface")
+    target_material: str = Field("al6061_t6", pattern=r"^[A-Za-z0-9_]{1,64}$")
+    spacing_m: float = Field(5e-6, gt=0.0, le=1e-3)
+    group_size: int = Field(3, ge=1, le=1000)
+    impact_area_m: tuple[float, float] = Field(description="impact points uniform over this x by y area")
+    seed: int = Field(ge=0, le=2**63 - 1)
+    target_size_m: tuple[float, float, float] | None = Field(None, description="None: sized automatically")
+    boundary: Literal["absorbing", "held"] = "absorbing"
+    group_time_s: float | None = Field(None, gt=0.0, le=1.0)
+    dump_every: int = Field(500, ge=1, le=10**9)
+    energy_tolerance: float = Field(0.02, gt=0.0, lt=1.0, description="stop when the total energy drifts more")
+
+    @field_validator("impact_area_m")
+    @classmethod
+    def _area(cls, a):
+        if not all(0.0 < c <= 0.2 and math.isfinite(c) for c in a):
+            raise ValueError("impact_area_m: two lengths in (0, 0.2] m")
+        return a
+
+    @field_validator("target_size_m")
+    @classmethod
+    def _size(cls, s):
+        if s is not None and not all(0.0 < c <= 0.2 and math.isfinite(c) for c in s):
+            raise ValueError("target_size_m: three lengths in (0, 0.2] m")
+        return s
+
+    @model_validator(mode="after")
+    def _impacts_inside_the_target(self):
+        if self.target_size_m is not None:
+            lx, ly, _ = self.target_size_m
+            ax, ay = self.impact_area_m
+            if ax > lx or ay > ly:
+                raise ValueError(f"the impact area ({1e6 * ax:g} x {1e6 * ay:g} um) must fit on the target surface "
+                                 f"({1e6 * lx:g} x {1e6 * ly:g} um)")
+        return self
+
+    # -- the particles ------------------------------------------------------------------------
+    def single(self, k: int) -> IsolatedImpact:
+        """Particle k as an isolated impact at the origin (its geometry, mass and launch)."""
+        return self._singles[k]
+
+    @cached_property
+    def _singles(self) -> list[IsolatedImpact]:
+        return [IsolatedImpact(particle_id=p.particle_id, pieces=p.pieces, orientation_quaternion=p.orientation_quaternion,
+                               erodent_density=self.erodent_density, speed_mps=p.speed_mps, alpha_deg=self.alpha_deg,
+                               target_material=self.target_material, spacing_m=self.spacing_m,
+                               boundary=self.boundary, **self.physics()) for p in self.particles]
+
+    def physics(self) -> dict:
+        return {k: getattr(self, k) for k in TargetPhysics.model_fields}
+
+    @property
+    def n_particles(self) -> int:
+        return len(self.particles)
+
+    @property
+    def n_groups(self) -> int:
+        return math.ceil(self.n_particles / self.group_size)
+
+    def largest_size_m(self) -> float:
+        return max(self.single(k).size_m() for k in range(self.n_particles))
+
+    def gap_m(self) -> float:
+        """Height of the first member's lowest vertex above the surface at its activation."""
+        return 2.0 * self.spacing_m
+
+    def slowest_normal_speed(self) -> float:
+        return min(p.speed_mps for p in self.particles) * math.sin(math.radians(self.alpha_deg))
+
+    def group_time(self) -> float:
+        """Time for the last member of a full group to cover its head start and two particle
+        sizes at the slowest normal speed (arrival, contact, rebound clear of the surface)."""
+        if self.group_time_s:
+            return self.group_time_s
+        size = self.largest_size_m()
+        head = self.gap_m() + (self.group_size - 1) * (size + self.gap_m())
+        return (head + 2.0 * size) / self.slowest_normal_speed()
+
+    def impact_points_m(self) -> np.ndarray:
+        """Where each particle's lowest vertex reaches the surface (x, y), from the seed."""
+        rng = np.random.default_rng([self.seed, 105])
+        ax, ay = self.impact_area_m
+        return rng.uniform(-0.5, 0.5, (self.n_particles, 2)) * np.array([ax, ay])
+
+    def start_positions_m(self) -> np.ndarray:
+        """Centroids at activation: each particle placed as in its isolated impact, moved to its
+        impact point and back along the flight path by its member's head start within the group."""
+        cot = 1.0 / math.tan(math.radians(self.alpha_deg))
+        size = self.largest_size_m()
+        out = []
+        for k, (x, y) in enumerate(self.impact_points_m()):
+            start = self.single(k).start_position_m()
+            lift = (k % self.group_size) * (size + self.gap_m()) + (self.gap_m() - self.spacing_m)
+            out.append(start + np.array([x - lift * cot, y, lift]))
+        return np.array(out)
+
+    def crater_scale(self) -> float:
+        return max(self.single(k).crater_scale() for k in range(self.n_particles))
+
+    def target_size(self) -> tuple[float, float, float]:
+        """Lengths along x, y, z: across, the impact area plus the larger of the largest particle
+        and twelve crater scales (its plastic zone), plus along x the sweep of two crater scales
+        per unit cot(alpha); depth six crater scales plus three spacings (as the isolated scene,
+        docs/scenes.md).  Whole, even numbers of spacings across."""
+        dx = self.spacing_m
+        if self.target_size_m is not None:
+            sx, sy, sz = self.target_size_m
+        else:
+            ell = self.crater_scale()
+            cot = 1.0 / math.tan(math.radians(self.alpha_deg))
+            across = max(self.largest_size_m(), 12.0 * ell)
+            sx = self.impact_area_m[0] + across + 2.0 * ell * cot
+            sy = self.impact_area_m[1] + across
+            sz = 6.0 * ell + 3.0 * dx
+
+        def even(length):
+            return 2.0 * dx * math.ceil(0.5 * length / dx - 1e-9)
+
+        return even(sx), even(sy), dx * math.ceil(sz / dx - 1e-9)
+
+    def masses_kg(self) -> np.ndarray:
+        return np.array([self.single(k).mass_kg() for k in range(self.n_particles)])
+
+    def launched_mass_kg(self, groups: int) -> float:
+        """Erodent mass launched with the first `groups` groups."""
+        return float(self.masses_kg()[: min(groups * self.group_size, self.n_particles)].sum())
+
+    def erodent_file_text(self) -> str:
+        """Every particle in fix erodent's file format with its activation time; numbers only."""
+        from ..samples.erodent_file import erodent_block
+
+        lines = [f"# written by erosim (spec.overlapping): {self.n_particles} particles in groups of "
+                 f"{self.group_size}, seed {self.seed}; SI units"]
+        starts, t_group = self.start_positions_m(), self.group_time()
+        for k in range(self.n_particles):
+            one = self.single(k)
+            pieces = [(verts, piece.faces) for piece, verts in zip(one.pieces, one.lab_vertices_m())]
+            lines += erodent_block(one.particle_id, self.erodent_density, starts[k], one.velocity_mps(), pieces,
+                                   activate_s=(k // self.group_size) * t_group)
+        return "\n".join(lines) + "\n"
+
+    def top_m(self) -> float:
+        """Highest point any particle starts at (the top of the box)."""
+        return float(max(self.start_positions_m()[:, 2]) + self.largest_size_m())
+
+    def template_values(self, resume: int = 0) -> dict:
+        """Values for input_templates/sequence_3d.lmp.j2 (the renderer formats them)."""
+        from .materials import target_material
+
+        target = target_material(self.target_material)
+        material = target.template_values(self.rate_model, self.thermal_softening, self.damage)
+        lx, ly, lz = self.target_size()
+        vp, vs = target.wave_speeds()
+        return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
+                "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.top_m(), "MU": self.friction,
+                "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "NDUMP": self.dump_every,
+                "CFL": self.cfl, "ETOL": self.energy_tolerance, "NGROUPS": self.n_groups, "TGROUP": self.group_time(), "RESUME": int(resume)}

@@ -1,0 +1,164 @@
+"""Overlapping 3D impacts (spec.overlapping): prepare a run directory, run its launch groups with a
+restart after each (resuming from the last complete one), and measure it: the dose curve
+(removed mass after each group against the erodent mass launched) with its steady-state
+erosion rate, each particle's rebound and tumbling, and the eroded surface after the last group.
+
+The run directory holds scene.json, versions.json, erodents.in (every particle in fix erodent's
+file format, with its activation time), in.lammps and, after the run, the group dumps and
+restarts, groups_done.txt, the trajectories erodent.<k>.txt (k: the group a launch resumed
+from), energy.<k>.txt, and from the analysis dose.json, analysis.json, results.h5, dose.png.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import plots
+from ..analysis.dose import steady_state_rate
+from ..analysis.dumps import read_frame
+from ..analysis.energy import drift, energy_histories
+from ..analysis.erodents import COL, read_trajectories, trajectory_files
+from ..analysis.removal import detached, held_base_ids
+from ..analysis.store import write_results
+from ..analysis.surface3d import analyze_frame
+from ..analysis.tumbling import tumbling
+from ..atomic import write_text_atomic
+from ..inputs.render import render_to
+from ..spec.materials import target_material
+from ..spec.overlapping import OverlappingImpacts
+from . import single_impact
+from .rundir import versions, write_json_atomic
+from .sequence import completed_groups
+
+TEMPLATE = "sequence_3d.lmp.j2"
+KIND = "overlapping_3d"
+DUMP_COLUMNS = ["id", "x", "y", "z", "d_sph_D"]
+
+
+def prepare(spec: OverlappingImpacts, run_dir: Path) -> Path:
+    """Write scene.json, versions.json, erodents.in and the rendered in.lammps into run_dir."""
+    run_dir = Path(run_dir)
+    write_json_atomic(run_dir / "scene.json", {"kind": KIND, **spec.model_dump()})
+    write_json_atomic(run_dir / "versions.json", versions())
+    write_text_atomic(run_dir / "erodents.in", spec.erodent_file_text())
+    return render_to(TEMPLATE, spec.template_values(0), run_dir / "in.lammps")
+
+
+def load_spec(run_dir: Path) -> OverlappingImpacts:
+    data = json.loads((Path(run_dir) / "scene.json").read_text())
+    if data.pop("kind", None) != KIND:
+        raise ValueError(f"{run_dir}: not an {KIND} run directory")
+    return OverlappingImpacts(**data)
+
+
+def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
+    """Run the groups not yet complete: from scratch, or from the last complete group's restart."""
+    run_dir = Path(run_dir)
+    spec = load_spec(run_dir)
+    k = completed_groups(run_dir)
+    if k >= spec.n_groups:
+        return 0.0
+    script = "in.lammps" if k == 0 else f"in.resume_{k}.lammps"
+    if k > 0:
+        render_to(TEMPLATE, spec.template_values(k), run_dir / script)
+    return single_impact.run(run_dir, nprocs=nprocs, progress=progress, script=script)
+
+
+def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None) -> dict:
+    """Removed (detached) target mass after each complete group against the erodent mass launched."""
+    run_dir = Path(run_dir)
+    spec = spec or load_spec(run_dir)
+    dx = spec.spacing_m
+    initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y", "z"])
+    base_ids = held_base_ids(initial["id"], initial["z"], dx)
+    particle_mass = target_material(spec.target_material).density * dx ** 3
+    rows = []
+    for g in range(1, completed_groups(run_dir) + 1):
+        f = read_frame(run_dir / f"target_group_{g}.dump", DUMP_COLUMNS)
+        removed, labels = detached(f.stack("x", "y", "z"), f["d_sph_D"], np.isin(f["id"], base_ids), dx)
+        rows.append({"group": g, "erodents": min(g * spec.group_size, spec.n_particles),
+                     "erodent_mass_kg": spec.launched_mass_kg(g), "removed_particles": int(removed.sum()),
+                     "removed_mass_kg": float(removed.sum()) * particle_mass,
+                     "fragments": int(len(set(labels[removed].tolist())))})
+    return {"groups": rows}
+
+
+def impacts(run_dir: Path, spec: OverlappingImpacts, groups: int) -> list[dict]:
+    """Per particle of the complete groups: impact and rebound speed and angle, tumbling sense
+    (erosim.analysis.tumbling, spin about y with forward negative as in 2D), first contact."""
+    trajectories = read_trajectories(trajectory_files(run_dir))
+    out = []
+    for k, particle in enumerate(spec.particles[: min(groups * spec.group_size, spec.n_particles)]):
+        rows = trajectories.get(particle.particle_id)
+        if rows is None:
+            continue
+        active = rows[rows[:, COL["active"]] > 0.5]
+        if not len(active):
+            continue
+        v_in, v_out = active[0, [COL["vx"], COL["vy"], COL["vz"]]], active[-1, [COL["vx"], COL["vy"], COL["vz"]]]
+        force = np.linalg.norm(active[:, [COL["fx"], COL["fy"], COL["fz"]]], axis=1)
+        turn = tumbling(active[:, COL["time"]], -active[:, COL["wy"]], force, v_in[0], particle.speed_mps,
+                        0.5 * spec.single(k).size_m())
+        rebound = float(np.linalg.norm(v_out))
+        touched = active[active[:, COL["contacts"]] > 0]
+        out.append({"particle_id": particle.particle_id, "group": k // spec.group_size + 1,
+                    "impact_speed_mps": float(np.linalg.norm(v_in)),
+                    "rebound_speed_mps": rebound,
+                    "rebound_angle_deg": float(math.degrees(math.atan2(v_out[2], math.hypot(v_out[0], v_out[1]))))
+                    if rebound > 0 else None,
+                    "tumbling": turn["tumbling"],
+                    "primary_spin_change_rad_per_s": turn["primary_spin_change_rad_per_s"],
+                    "first_contact_time_s": float(touched[0, COL["time"]]) if len(touched) else None})
+    return out
+
+
+def analyze(run_dir: Path, make_plots: bool = True) -> dict:
+    """dose.json, analysis.json (summary, impacts, dose with its steady state), results.h5, dose.png."""
+    run_dir = Path(run_dir)
+    spec = load_spec(run_dir)
+    dose = dose_curve(run_dir, spec)
+    write_json_atomic(run_dir / "dose.json", dose)
+    groups = dose["groups"]
+    if not groups:
+        raise RuntimeError(f"{run_dir}: no launch group is complete yet (see lammps.out)")
+    launched = np.array([0.0] + [g["erodent_mass_kg"] for g in groups])
+    removed = np.array([0.0] + [g["removed_mass_kg"] for g in groups])
+    try:
+        fit = steady_state_rate(launched, removed, r2_min=0.995) if len(launched) >= 5 else None
+    except ValueError:
+        fit = None
+    initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y", "z"])
+    last = read_frame(run_dir / f"target_group_{groups[-1]['group']}.dump", DUMP_COLUMNS)
+    surface = analyze_frame(last, spec.spacing_m, initial)
+    xc, yc, zmap = surface.pop("map")
+    hits = impacts(run_dir, spec, len(groups))
+    senses = [h["tumbling"] for h in hits]
+    density = target_material(spec.target_material).density
+    summary = {
+        "groups_completed": len(groups), "particles_launched": groups[-1]["erodents"],
+        "erodent_mass_kg": float(launched[-1]), "removed_mass_kg": float(removed[-1]),
+        "removed_volume_mm3": 1e9 * float(removed[-1]) / density,
+        "erosion_rate_cumulative": float(removed[-1] / launched[-1]),
+        "erosion_rate_steady_state": None if fit is None else fit["rate"],
+        # the reference study's unit: volume removed per erodent mass
+        "erosion_rate_mm3_per_g": 1e6 * float(removed[-1]) / density / float(launched[-1]),
+        "fraction_tumbling_forward": senses.count("forward") / len(senses) if senses else None,
+        **surface, "seed": spec.seed, "particles": int(last.natoms),
+    }
+    energy = energy_histories(run_dir)
+    if energy:
+        summary.update({f"energy_{k}": v for k, v in drift(energy).items()})
+    result = {"summary": summary, "impacts": hits,
+              "dose": {"erodent_mass_kg": launched.tolist(), "removed_mass_kg": removed.tolist(), "steady_state": fit}}
+    write_json_atomic(run_dir / "analysis.json", result)
+    flat = {k: v for k, v in summary.items() if isinstance(v, (int, float, str)) and not isinstance(v, bool)}
+    traj = read_trajectories(trajectory_files(run_dir))
+    write_results(run_dir / "results.h5", KIND, flat, None, summary["original_surface_m"],
+                  np.vstack(list(traj.values())) if traj else None, energy, (xc, yc, zmap), dose=result["dose"])
+    if make_plots:
+        plots.dose_curve(launched, removed, run_dir / "dose.png", fit)
+    return result

@@ -1,0 +1,167 @@
+"""Overlapping 3D impacts of sample particles on one target (sample_3d, isolated = false): where
+and when each particle lands, the scene checks, and a LAMMPS run of two launch groups that
+conserves energy, counts the launched mass by hand and resumes from its restart."""
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from erosim.analysis.angle import run_point
+from erosim.samples.shapes import prism
+from erosim.spec.isolated import Piece
+from erosim.spec.overlapping import OverlappingImpacts, SampleParticle
+from erosim.spec.scene import SceneError, parse_scene
+from erosim.workflow import overlapping, sequence
+
+# a cube standing on an edge (45 deg about y): its lowest edge leads, a 90 deg wedge
+ON_EDGE = (math.cos(math.pi / 8), 0.0, math.sin(math.pi / 8), 0.0)
+
+
+def _cube(side_um):
+    verts, faces = prism(np.array([[0.0, 0.0], [side_um, 0.0], [side_um, side_um], [0.0, side_um]]), side_um)
+    return Piece(vertices_um=np.asarray(verts).tolist(), faces=faces)
+
+
+def _spec(n=3, group_size=3, alpha=30.0, side=40.0, speeds=None, **kw):
+    speeds = speeds or [100.0 + 10.0 * k for k in range(n)]
+    particles = [SampleParticle(particle_id=10 + k, pieces=[_cube(side)], orientation_quaternion=ON_EDGE,
+                                speed_mps=speeds[k]) for k in range(n)]
+    return OverlappingImpacts(particles=particles, erodent_density=3950.0, alpha_deg=alpha, spacing_m=20e-6,
+                              group_size=group_size, impact_area_m=(60e-6, 40e-6), seed=4, **kw)
+
+
+def _landing(spec, k):
+    """Where and when particle k's lowest vertex reaches z = 0 flying straight."""
+    one = spec.single(k)
+    verts = np.vstack(one.lab_vertices_m()) + spec.start_positions_m()[k]
+    low = verts[np.argmin(verts[:, 2])]
+    v = one.velocity_mps()
+    t = -low[2] / v[2]
+    return low + v * t, t
+
+
+@pytest.mark.parametrize("alpha", [90.0, 30.0])
+def test_each_particle_lands_on_its_impact_point_and_a_group_arrives_in_turn(alpha):
+    spec = _spec(alpha=alpha)
+    points = spec.impact_points_m()
+    size = spec.largest_size_m()
+    arrivals = []
+    for k in range(spec.n_particles):
+        hit, t = _landing(spec, k)
+        assert hit[:2] == pytest.approx(points[k], abs=1e-12)
+        assert abs(points[k][0]) <= 30e-6 and abs(points[k][1]) <= 20e-6
+        arrivals.append(t)
+    # members k and k+1 of a group: at least one particle size plus the gap apart along the
+    # normal, at the normal speed of the slower one, so their bodies never meet
+    vn = [p.speed_mps * math.sin(math.radians(alpha)) for p in spec.particles]
+    for k in range(spec.n_particles - 1):
+        height_k = arrivals[k] * vn[k]
+        height_next = arrivals[k + 1] * vn[k + 1]
+        assert height_next - height_k >= size + spec.gap_m() - 1e-12
+    # the group time covers the last member's arrival and two sizes of rebound
+    assert spec.group_time() >= max(arrivals) + 2.0 * size / min(vn) - 1e-12
+    lx, ly, lz = spec.target_size()
+    assert lx >= 60e-6 + 12 * spec.crater_scale() and ly >= 40e-6 + 12 * spec.crater_scale()
+    assert round(lx / spec.spacing_m) % 2 == 0 and lz >= 6 * spec.crater_scale()
+
+
+def test_the_erodent_file_activates_groups_in_turn_and_is_seeded():
+    spec = _spec(n=5, group_size=2)
+    text = spec.erodent_file_text()
+    times = [float(line.split()[1]) for line in text.splitlines() if line.strip().startswith("activate")]
+    t = spec.group_time()
+    assert times == pytest.approx([0.0, 0.0, t, t, 2 * t])
+    assert [int(line.split()[1]) for line in text.splitlines() if line.startswith("erodent ")] == [10, 11, 12, 13, 14]
+    assert text == _spec(n=5, group_size=2).erodent_file_text()
+    other = _spec(n=5, group_size=2).model_copy(update={"seed": 5})
+    assert not np.allclose(other.impact_points_m(), spec.impact_points_m())
+    # the launched mass, counted by hand: rho x (40 um)^3 a cube
+    assert spec.launched_mass_kg(2) == pytest.approx(4 * 3950.0 * (40e-6) ** 3, rel=1e-9)
+    assert spec.launched_mass_kg(9) == pytest.approx(5 * 3950.0 * (40e-6) ** 3, rel=1e-9)
+
+
+def test_an_impact_area_larger_than_the_target_is_refused():
+    with pytest.raises(ValueError, match="impact area .* must fit on the target surface"):
+        _spec(target_size_m=(50e-6, 400e-6, 200e-6))
+
+
+SCENE = """
+[scene]
+name = "ov"
+kind = "sample_3d"
+[target]
+spacing_um = 20.0
+dimension = 3
+{target}
+[sample]
+n_particles = 3
+speed_mps = 117.0
+isolated = false
+{extra}
+"""
+
+
+@pytest.mark.parametrize("target, extra, expected", [
+    ("", "", "needs sample.impact_area_um"),
+    ("", "impact_area_um = [100.0, 0.0]", "sample.impact_area_um.1"),
+    ("", "impact_area_um = [100.0]", "sample.impact_area_um"),
+    ("width_um = 600.0", "impact_area_um = [100.0, 100.0]", "give both target.width_um"),
+])
+def test_bad_overlapping_scenes_name_the_item(target, extra, expected):
+    from erosim.workflow import sample_impacts
+
+    with pytest.raises((SceneError, ValueError), match=expected):
+        scene = parse_scene(SCENE.format(target=target, extra=extra))
+        sample_impacts.overlapping_spec(scene, sample_impacts.load_sample(scene, "."))
+
+
+def test_isolated_samples_refuse_a_target_size():
+    with pytest.raises(SceneError, match="apply to overlapping impacts"):
+        parse_scene(SCENE.format(target="width_um = 600.0", extra="").replace("isolated = false", "isolated = true"))
+
+
+def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart(tmp_path):
+    """Two 40 um alumina cubes on an edge at 110 and 120 m/s and 60 deg, one a group, at 20 um
+    (coarse: seconds).  The total energy (target, erodents, contact, dissipation, boundary) stays
+    within 1 % through both activations and impacts; the dose curve's launched mass is rho V of
+    the cubes; the rebound is slower than the impact; a run cut after group 1 and resumed ends
+    where the uninterrupted one does."""
+    spec = _spec(n=2, group_size=1, alpha=60.0, speeds=[110.0, 120.0])
+    full = tmp_path / "full"
+    full.mkdir()
+    overlapping.prepare(spec, full)
+    overlapping.run(full)
+    assert sequence.completed_groups(full) == 2
+    result = overlapping.analyze(full)
+    s = result["summary"]
+    assert s["energy_max_drift_percent"] < 1.0
+    cube = 3950.0 * (40e-6) ** 3
+    dose = json.loads((full / "dose.json").read_text())["groups"]
+    assert [g["erodent_mass_kg"] for g in dose] == pytest.approx([cube, 2 * cube], rel=1e-9)
+    assert len(result["impacts"]) == 2
+    for hit, speed in zip(result["impacts"], (110.0, 120.0)):
+        assert hit["impact_speed_mps"] == pytest.approx(speed, rel=1e-6)
+        assert 0.0 < hit["rebound_speed_mps"] < speed and hit["first_contact_time_s"] is not None
+    assert result["impacts"][1]["first_contact_time_s"] > spec.group_time()
+    point = run_point(full)
+    assert point["alpha_deg"] == 60.0 and point["erosion_rate"] == pytest.approx(s["erosion_rate_cumulative"])
+
+    cut = tmp_path / "cut"
+    shutil.copytree(full, cut)
+    # as a launch killed during group 2 leaves it (its trajectory and energy files run on)
+    for name in ("group_2.restart", "target_group_2.dump", "target_final.dump"):
+        (cut / name).unlink()
+    (cut / "groups_done.txt").write_text("1\n")
+    stamp = (cut / "group_1.restart").stat().st_mtime_ns
+    overlapping.run(cut)
+    assert sequence.completed_groups(cut) == 2 and (cut / "in.resume_1.lammps").is_file()
+    assert (cut / "group_1.restart").stat().st_mtime_ns == stamp
+    a = np.loadtxt(full / "target_group_2.dump", skiprows=9)
+    b = np.loadtxt(cut / "target_group_2.dump", skiprows=9)
+    assert np.max(np.abs(a[:, 2:5] - b[:, 2:5])) < 1e-3 * 20e-6
+    resumed = overlapping.analyze(cut)["impacts"]
+    assert [h["rebound_speed_mps"] for h in resumed] == pytest.approx([h["rebound_speed_mps"] for h in result["impacts"]],
+                                                                       rel=1e-3)
