@@ -10,7 +10,8 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 JOBS ?= 2
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
-  speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table
+  speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table \
+  erosion-rate-3d
 
 install: $(STAMP) plugin
 
@@ -120,6 +121,21 @@ convergence-kernel: install
 
 convergence-cfl: install
 	$(CONVERGENCE) --vary run.cfl=$(CFLS) --set target.spacing_um=$(LADDER_SPACING) -o docs/convergence_cfl.json
+
+# the reference study's erosion-rate scenes (issue 6): 105 overlapping 3D impacts at 15/30/45/60 deg
+# and at 30 deg without thermal softening, then the rate against angle.  About 47 CPU hours a
+# scene at 10 um (docs/scenes.md): a cluster job (NP ranks each; an interrupted scene continues
+# with erosim run --resume DIR); not part of speed-accuracy
+NP ?= 1
+OVERLAPPING_ANGLES ?= 15 30 45 60
+erosion-rate-3d: install
+	@mkdir -p runs/overlapping_3d
+	for a in $(OVERLAPPING_ANGLES); do \
+	  $(VENV)/bin/erosim run workflows/overlapping_3d/alumina_$${a}deg.toml --np $(NP) --out runs/overlapping_3d --no-progress || exit 1; \
+	done
+	$(VENV)/bin/erosim run workflows/overlapping_3d/alumina_30deg_no_thermal.toml --np $(NP) --out runs/overlapping_3d --no-progress
+	$(VENV)/bin/erosim erosion-rate $$(ls -d runs/overlapping_3d/overlapping_alumina_*deg-* | grep -v no_thermal) \
+	  --out docs/erosion_rate_overlapping_3d
 
 clean:
 	rm -rf build $(PLUGIN)

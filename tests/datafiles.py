@@ -19,6 +19,9 @@ POWDER = DATA / "powder_alumina_150um.toml"
 BLASTING = DATA / "blasting_conditions.toml"
 ERODENT_BLOCK = WORKFLOWS / "verification" / "in.erodent_block.lmp"
 SAMPLE_3D_SCENES = [WORKFLOWS / "sample_3d" / "alumina_90deg.toml", WORKFLOWS / "sample_3d" / "alumina_30deg.toml"]
+# the reference's erosion-rate scenes: four angles, and 30 deg without thermal softening
+OVERLAPPING_3D_SCENES = [WORKFLOWS / "overlapping_3d" / f"alumina_{a}deg.toml" for a in (15, 30, 45, 60)]
+OVERLAPPING_3D_NO_THERMAL = WORKFLOWS / "overlapping_3d" / "alumina_30deg_no_thermal.toml"
 
 SCENES = Path(__file__).resolve().parent / "scenes"
 SQUARE_60UM = SCENES / "square_60um.toml"      # 8 s impact, for faults and reproducibility

@@ -9,6 +9,7 @@ import shutil
 import numpy as np
 import pytest
 
+from datafiles import BLASTING, OVERLAPPING_3D_NO_THERMAL, OVERLAPPING_3D_SCENES
 from erosim.analysis.angle import run_point
 from erosim.samples.shapes import prism
 from erosim.spec.isolated import Piece
@@ -44,25 +45,25 @@ def _landing(spec, k):
 
 
 @pytest.mark.parametrize("alpha", [90.0, 30.0])
-def test_each_particle_lands_on_its_impact_point_and_a_group_arrives_in_turn(alpha):
-    spec = _spec(alpha=alpha)
+def test_each_particle_lands_on_its_impact_point_after_the_one_before_has_left(alpha):
+    spec = _spec(n=5, group_size=3, alpha=alpha)
     points = spec.impact_points_m()
-    size = spec.largest_size_m()
-    arrivals = []
+    activation = spec.activation_times_s()
+    t_group = spec.group_time()
     for k in range(spec.n_particles):
-        hit, t = _landing(spec, k)
+        hit, flight = _landing(spec, k)
         assert hit[:2] == pytest.approx(points[k], abs=1e-12)
         assert abs(points[k][0]) <= 30e-6 and abs(points[k][1]) <= 20e-6
-        arrivals.append(t)
-    # members k and k+1 of a group: at least one particle size plus the gap apart along the
-    # normal, at the normal speed of the slower one, so their bodies never meet
-    vn = [p.speed_mps * math.sin(math.radians(alpha)) for p in spec.particles]
-    for k in range(spec.n_particles - 1):
-        height_k = arrivals[k] * vn[k]
-        height_next = arrivals[k + 1] * vn[k + 1]
-        assert height_next - height_k >= size + spec.gap_m() - 1e-12
-    # the group time covers the last member's arrival and two sizes of rebound
-    assert spec.group_time() >= max(arrivals) + 2.0 * size / min(vn) - 1e-12
+        one = spec.single(k)
+        vn = one.speed_mps * math.sin(math.radians(alpha))
+        assert flight == pytest.approx(spec.gap_m() / vn, rel=1e-9)
+        # the next one is activated after this one's flight, ten crater scales of contact at its
+        # normal speed and one size of rebound at its speed; and within its own group's time
+        done = activation[k] + flight + 10 * one.crater_scale() / vn + one.size_m() / one.speed_mps
+        if k + 1 < spec.n_particles:
+            assert activation[k + 1] >= done - 1e-15
+        assert done <= (k // 3 + 1) * t_group + 1e-15
+    assert activation[0] == 0.0 and activation[3] == pytest.approx(t_group)
     lx, ly, lz = spec.target_size()
     assert lx >= 60e-6 + 12 * spec.crater_scale() and ly >= 40e-6 + 12 * spec.crater_scale()
     assert round(lx / spec.spacing_m) % 2 == 0 and lz >= 6 * spec.crater_scale()
@@ -73,7 +74,9 @@ def test_the_erodent_file_activates_groups_in_turn_and_is_seeded():
     text = spec.erodent_file_text()
     times = [float(line.split()[1]) for line in text.splitlines() if line.strip().startswith("activate")]
     t = spec.group_time()
-    assert times == pytest.approx([0.0, 0.0, t, t, 2 * t])
+    assert times == pytest.approx(list(spec.activation_times_s()), rel=1e-15)
+    assert times[0] == 0.0 and times[2] == pytest.approx(t) and times[4] == pytest.approx(2 * t)
+    assert 0.0 < times[1] < t and t < times[3] < 2 * t
     assert [int(line.split()[1]) for line in text.splitlines() if line.startswith("erodent ")] == [10, 11, 12, 13, 14]
     assert text == _spec(n=5, group_size=2).erodent_file_text()
     other = _spec(n=5, group_size=2).model_copy(update={"seed": 5})
@@ -146,6 +149,7 @@ def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart
         assert hit["impact_speed_mps"] == pytest.approx(speed, rel=1e-6)
         assert 0.0 < hit["rebound_speed_mps"] < speed and hit["first_contact_time_s"] is not None
     assert result["impacts"][1]["first_contact_time_s"] > spec.group_time()
+    assert s["impacts_in_contact_when_next_activated"] == 0
     point = run_point(full)
     assert point["alpha_deg"] == 60.0 and point["erosion_rate"] == pytest.approx(s["erosion_rate_cumulative"])
 
@@ -165,3 +169,23 @@ def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart
     resumed = overlapping.analyze(cut)["impacts"]
     assert [h["rebound_speed_mps"] for h in resumed] == pytest.approx([h["rebound_speed_mps"] for h in result["impacts"]],
                                                                        rel=1e-3)
+
+
+def test_the_reference_erosion_rate_scenes_have_its_settings():
+    """data/blasting_conditions.toml [overlapping]: 105 particles in groups of three over 100 x
+    100 um of a 600 x 600 um target at 15/30/45/60 deg, and 30 deg without thermal softening."""
+    import tomllib
+
+    from erosim.spec.scene import load_scene
+
+    ref = tomllib.loads(BLASTING.read_text())["overlapping"]
+    angles = []
+    for path in OVERLAPPING_3D_SCENES + [OVERLAPPING_3D_NO_THERMAL]:
+        scene = load_scene(path)
+        s = scene.sample
+        assert not s.isolated and s.n_particles == ref["particles_simulated"] and s.group_size == ref["groups_of"]
+        assert list(s.impact_area_um) == ref["impact_area_um"]
+        assert [scene.target.width_um] * 2 == ref["target_area_um"]
+        angles.append(s.alpha_deg)
+        assert scene.physics.thermal_softening == (path != OVERLAPPING_3D_NO_THERMAL)
+    assert angles[:4] == ref["impact_angles_deg"] and angles[4] == 30.0

@@ -2,10 +2,11 @@
 ``sample.isolated = false``): the reference study's erosion-rate scene.
 
 The particles land at points drawn uniformly over an impact area about the origin, launched in
-groups; group g (from 0) is activated at g * group_time.  Without erodent-erodent contact, the
-members of a group must not meet: each one starts a particle size plus a gap farther back along
-the common flight path than the one before, so they arrive one after another, and the group
-time covers the last one's arrival and rebound.  The target surface is z = 0, the particles fly
+groups; group g (from 0) starts at g * group_time, and the dose curve has a point after each.
+There is no erodent-erodent contact, and the particles (a few hundred um) are larger than the
+impact area (100 um in the reference scene), so two of them must never be near the surface
+together: the members of a group follow one another, each activated four spacings above its
+impact point when the one before has had its flight, a contact allowance and its rebound.  The target surface is z = 0, the particles fly
 along +x and down, as in the isolated scene (spec.isolated), whose geometry each particle reuses.
 """
 
@@ -102,20 +103,46 @@ class OverlappingImpacts(TargetPhysics):
         return max(self.single(k).size_m() for k in range(self.n_particles))
 
     def gap_m(self) -> float:
-        """Height of the first member's lowest vertex above the surface at its activation."""
-        return 2.0 * self.spacing_m
+        """Height of each particle's lowest vertex above the surface at its activation (as the
+        2D sequence: four spacings, above the lips of earlier craters)."""
+        return 4.0 * self.spacing_m
 
-    def slowest_normal_speed(self) -> float:
-        return min(p.speed_mps for p in self.particles) * math.sin(math.radians(self.alpha_deg))
+    def _flight_and_contact_s(self, k: int) -> tuple[float, float]:
+        """Particle k's flight from its activation to the surface, and the time allowed for its
+        contact and for its rebound to carry it one size clear: ten crater scales at its normal
+        speed (a rigid-plastic indentation to about one crater scale lasts about two) plus its
+        size at its speed."""
+        one = self.single(k)
+        vn = one.speed_mps * math.sin(math.radians(self.alpha_deg))
+        return self.gap_m() / vn, 10.0 * one.crater_scale() / vn + one.size_m() / one.speed_mps
+
+    def _offsets_in_group_s(self) -> list[float]:
+        """Each particle's activation time after the start of its group: the members of a group
+        follow one another, each when the one before has had its flight, contact and rebound
+        allowance (without erodent-erodent contact, two particles must never be at the surface
+        together)."""
+        out, t = [], 0.0
+        for k in range(self.n_particles):
+            if k % self.group_size == 0:
+                t = 0.0
+            out.append(t)
+            flight, contact = self._flight_and_contact_s(k)
+            t += flight + contact
+        return out
 
     def group_time(self) -> float:
-        """Time for the last member of a full group to cover its head start and two particle
-        sizes at the slowest normal speed (arrival, contact, rebound clear of the surface)."""
+        """The longest group's members' flights and allowances end to end (one length for every
+        group, so group g starts at g * group_time)."""
         if self.group_time_s:
             return self.group_time_s
-        size = self.largest_size_m()
-        head = self.gap_m() + (self.group_size - 1) * (size + self.gap_m())
-        return (head + 2.0 * size) / self.slowest_normal_speed()
+        offsets = self._offsets_in_group_s()
+        last = [k for k in range(self.n_particles) if k % self.group_size == self.group_size - 1
+                or k == self.n_particles - 1]
+        return max(offsets[k] + sum(self._flight_and_contact_s(k)) for k in last)
+
+    def activation_times_s(self) -> np.ndarray:
+        t_group = self.group_time()
+        return np.array([(k // self.group_size) * t_group + off for k, off in enumerate(self._offsets_in_group_s())])
 
     def impact_points_m(self) -> np.ndarray:
         """Where each particle's lowest vertex reaches the surface (x, y), from the seed."""
@@ -124,16 +151,13 @@ class OverlappingImpacts(TargetPhysics):
         return rng.uniform(-0.5, 0.5, (self.n_particles, 2)) * np.array([ax, ay])
 
     def start_positions_m(self) -> np.ndarray:
-        """Centroids at activation: each particle placed as in its isolated impact, moved to its
-        impact point and back along the flight path by its member's head start within the group."""
+        """Centroids at activation: each particle placed as in its isolated impact (lowest vertex
+        one spacing up), moved to its impact point and back along its flight path until its
+        lowest vertex is gap_m() above the surface."""
         cot = 1.0 / math.tan(math.radians(self.alpha_deg))
-        size = self.largest_size_m()
-        out = []
-        for k, (x, y) in enumerate(self.impact_points_m()):
-            start = self.single(k).start_position_m()
-            lift = (k % self.group_size) * (size + self.gap_m()) + (self.gap_m() - self.spacing_m)
-            out.append(start + np.array([x - lift * cot, y, lift]))
-        return np.array(out)
+        lift = self.gap_m() - self.spacing_m
+        return np.array([self.single(k).start_position_m() + np.array([x - lift * cot, y, lift])
+                         for k, (x, y) in enumerate(self.impact_points_m())])
 
     def crater_scale(self) -> float:
         return max(self.single(k).crater_scale() for k in range(self.n_particles))
@@ -172,12 +196,12 @@ class OverlappingImpacts(TargetPhysics):
 
         lines = [f"# written by erosim (spec.overlapping): {self.n_particles} particles in groups of "
                  f"{self.group_size}, seed {self.seed}; SI units"]
-        starts, t_group = self.start_positions_m(), self.group_time()
+        starts, activate = self.start_positions_m(), self.activation_times_s()
         for k in range(self.n_particles):
             one = self.single(k)
             pieces = [(verts, piece.faces) for piece, verts in zip(one.pieces, one.lab_vertices_m())]
             lines += erodent_block(one.particle_id, self.erodent_density, starts[k], one.velocity_mps(), pieces,
-                                   activate_s=(k // self.group_size) * t_group)
+                                   activate_s=activate[k])
         return "\n".join(lines) + "\n"
 
     def top_m(self) -> float:

@@ -91,6 +91,7 @@ def impacts(run_dir: Path, spec: OverlappingImpacts, groups: int) -> list[dict]:
     """Per particle of the complete groups: impact and rebound speed and angle, tumbling sense
     (erosim.analysis.tumbling, spin about y with forward negative as in 2D), first contact."""
     trajectories = read_trajectories(trajectory_files(run_dir))
+    activation = spec.activation_times_s()
     out = []
     for k, particle in enumerate(spec.particles[: min(groups * spec.group_size, spec.n_particles)]):
         rows = trajectories.get(particle.particle_id)
@@ -112,7 +113,11 @@ def impacts(run_dir: Path, spec: OverlappingImpacts, groups: int) -> list[dict]:
                     if rebound > 0 else None,
                     "tumbling": turn["tumbling"],
                     "primary_spin_change_rad_per_s": turn["primary_spin_change_rad_per_s"],
-                    "first_contact_time_s": float(touched[0, COL["time"]]) if len(touched) else None})
+                    "first_contact_time_s": float(touched[0, COL["time"]]) if len(touched) else None,
+                    "last_contact_time_s": float(touched[-1, COL["time"]]) if len(touched) else None,
+                    # the schedule's contact allowance was too short where this is true
+                    "in_contact_when_next_activated": bool(len(touched) and k + 1 < len(activation)
+                                                           and touched[-1, COL["time"]] > activation[k + 1])})
     return out
 
 
@@ -147,6 +152,7 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         # the reference study's unit: volume removed per erodent mass
         "erosion_rate_mm3_per_g": 1e6 * float(removed[-1]) / density / float(launched[-1]),
         "fraction_tumbling_forward": senses.count("forward") / len(senses) if senses else None,
+        "impacts_in_contact_when_next_activated": sum(h["in_contact_when_next_activated"] for h in hits),
         **surface, "seed": spec.seed, "particles": int(last.natoms),
     }
     energy = energy_histories(run_dir)
