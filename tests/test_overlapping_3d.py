@@ -45,7 +45,7 @@ def _landing(spec, k):
 
 
 @pytest.mark.parametrize("alpha", [90.0, 30.0])
-def test_each_particle_lands_on_its_impact_point_after_the_one_before_has_left(alpha):
+def test_each_particle_lands_on_its_impact_point_within_the_group_time_limit(alpha):
     spec = _spec(n=5, group_size=3, alpha=alpha)
     points = spec.impact_points_m()
     activation = spec.activation_times_s()
@@ -57,9 +57,9 @@ def test_each_particle_lands_on_its_impact_point_after_the_one_before_has_left(a
         one = spec.single(k)
         vn = one.speed_mps * math.sin(math.radians(alpha))
         assert flight == pytest.approx(spec.gap_m() / vn, rel=1e-9)
-        # the next one is activated after this one's flight, ten crater scales of contact at its
-        # normal speed and one size of rebound at its speed; and within its own group's time
-        done = activation[k] + flight + 10 * one.crater_scale() / vn + one.size_m() / one.speed_mps
+        # the time limit of a group allows each member its flight, ten crater scales of contact
+        # at its normal speed and its size plus the start height of rebound at a fifth of its speed
+        done = activation[k] + flight + 10 * one.crater_scale() / vn + (one.size_m() + spec.gap_m()) / (0.2 * one.speed_mps)
         if k + 1 < spec.n_particles:
             assert activation[k + 1] >= done - 1e-15
         assert done <= (k // 3 + 1) * t_group + 1e-15
@@ -69,14 +69,12 @@ def test_each_particle_lands_on_its_impact_point_after_the_one_before_has_left(a
     assert round(lx / spec.spacing_m) % 2 == 0 and lz >= 6 * spec.crater_scale()
 
 
-def test_the_erodent_file_activates_groups_in_turn_and_is_seeded():
+def test_the_erodent_file_chains_the_activations_and_is_seeded():
     spec = _spec(n=5, group_size=2)
     text = spec.erodent_file_text()
-    times = [float(line.split()[1]) for line in text.splitlines() if line.strip().startswith("activate")]
-    t = spec.group_time()
-    assert times == pytest.approx(list(spec.activation_times_s()), rel=1e-15)
-    assert times[0] == 0.0 and times[2] == pytest.approx(t) and times[4] == pytest.approx(2 * t)
-    assert 0.0 < times[1] < t and t < times[3] < 2 * t
+    # the first at once, every other one when the one before has struck and left
+    activations = [line.split()[1] for line in text.splitlines() if line.strip().startswith("activate")]
+    assert activations == ["0.0"] + ["after_previous"] * 4
     assert [int(line.split()[1]) for line in text.splitlines() if line.startswith("erodent ")] == [10, 11, 12, 13, 14]
     assert text == _spec(n=5, group_size=2).erodent_file_text()
     other = _spec(n=5, group_size=2).model_copy(update={"seed": 5})
@@ -129,9 +127,10 @@ def test_isolated_samples_refuse_a_target_size():
 def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart(tmp_path):
     """Two 40 um alumina cubes on an edge at 110 and 120 m/s and 60 deg, one a group, at 20 um
     (coarse: seconds).  The total energy (target, erodents, contact, dissipation, boundary) stays
-    within 1 % through both activations and impacts; the dose curve's launched mass is rho V of
-    the cubes; the rebound is slower than the impact; a run cut after group 1 and resumed ends
-    where the uninterrupted one does."""
+    within 1 % through both activations and impacts; the second is activated only when the first
+    has struck and left; the dose curve's launched mass is rho V of the cubes; the rebound is
+    slower than the impact; a run cut after group 1 and resumed ends where the uninterrupted one
+    does."""
     spec = _spec(n=2, group_size=1, alpha=60.0, speeds=[110.0, 120.0])
     full = tmp_path / "full"
     full.mkdir()
@@ -148,8 +147,19 @@ def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart
     for hit, speed in zip(result["impacts"], (110.0, 120.0)):
         assert hit["impact_speed_mps"] == pytest.approx(speed, rel=1e-6)
         assert 0.0 < hit["rebound_speed_mps"] < speed and hit["first_contact_time_s"] is not None
-    assert result["impacts"][1]["first_contact_time_s"] > spec.group_time()
-    assert s["impacts_in_contact_when_next_activated"] == 0
+    # the second is activated when the first has struck and left, well before the time limit
+    first, second = result["impacts"]
+    assert second["first_contact_time_s"] > first["last_contact_time_s"]
+    assert s["impacts_in_contact_when_next_activated"] == 0 and s["groups_ended_at_time_limit"] == 0
+    assert dose[0]["end_time_s"] < 0.8 * spec.group_time()
+    from erosim.analysis.erodents import COL, read_trajectories, trajectory_files
+
+    traj = read_trajectories(trajectory_files(full))
+    on = traj[11][traj[11][:, COL["active"]] > 0.5]
+    t_on = on[0, COL["time"]]
+    assert first["last_contact_time_s"] <= t_on < dose[0]["end_time_s"] + 1e-9
+    before = traj[10][traj[10][:, COL["time"]] <= t_on][-1]
+    assert before[COL["vz"]] > 0.0 and before[COL["contacts"]] == 0
     point = run_point(full)
     assert point["alpha_deg"] == 60.0 and point["erosion_rate"] == pytest.approx(s["erosion_rate_cumulative"])
 
@@ -159,6 +169,7 @@ def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart
     for name in ("group_2.restart", "target_group_2.dump", "target_final.dump"):
         (cut / name).unlink()
     (cut / "groups_done.txt").write_text("1\n")
+    (cut / "group_times.txt").write_text((full / "group_times.txt").read_text().splitlines()[0] + "\n")
     stamp = (cut / "group_1.restart").stat().st_mtime_ns
     overlapping.run(cut)
     assert sequence.completed_groups(cut) == 2 and (cut / "in.resume_1.lammps").is_file()

@@ -44,13 +44,13 @@ static constexpr int NCOLS = 20;
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), reach_rc(-1.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
 {
   // integrates its own bodies, not atoms: no time_integrate flag (the target has its own fix)
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 6;
+  size_vector = 7;
   array_flag = 1;
   size_array_cols = NCOLS;
   global_freq = 1;
@@ -131,6 +131,10 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
                      tunnel_fraction);
       }
       iarg += 2;
+    } else if (key == "leave_height") {
+      need(1, key);
+      leave_height = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else if (key == "trajectory") {
       need(2, key);
       traj_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -146,7 +150,7 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     } else {
       error->all(FLERR,
                  "fix erodent: unknown keyword '{}'; allowed: file, body, radius, stiffness, stiffness_factor, "
-                 "damping, friction, slip_velocity, tunnel_depth, trajectory, vtk",
+                 "damping, friction, slip_velocity, tunnel_depth, leave_height, trajectory, vtk",
                  key);
     }
   }
@@ -291,11 +295,41 @@ void FixErodent::reset_dt()
 void FixErodent::activate_due()
 {
   const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  for (size_t e = 0; e < bodies.size(); ++e)
-    if (!dyn[e].active && t >= bodies[e].activate_time * (1.0 - 1e-12)) {
+  bool earlier_left = true;    // every erodent before e has struck and left (after_previous)
+  for (size_t e = 0; e < bodies.size(); ++e) {
+    const bool due = bodies[e].activate_after_previous ? earlier_left : t >= bodies[e].activate_time * (1.0 - 1e-12);
+    if (!dyn[e].active && due) {
       dyn[e].active = 1;
       dyn[e].checked = 0;
+      dyn[e].touched = 0;
     }
+    earlier_left = earlier_left && has_left(e);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   erodent e has struck the target and left it: active, touched since its activation, out of
+   contact now and moving away from the surface (+y in 2D, +z in 3D); contacts are summed over
+   the ranks, so every rank decides alike
+------------------------------------------------------------------------- */
+
+bool FixErodent::has_left(size_t e) const
+{
+  const auto &b = bodies[e];
+  const int up = domain->dimension == 2 ? 1 : 2;
+  const double v_up = up == 1 ? b.v.y : b.v.z;
+  if (!(dyn[e].active && dyn[e].touched && dyn[e].contacts == 0 && v_up > 0.0)) return false;
+  if (leave_height <= -1e299) return true;
+  // a contact flickers off between the episodes of one impact: the lowest vertex must also be
+  // above leave_height
+  double r[3][3];
+  erosim::qmatrix(b.q, r);
+  for (const auto &piece : b.pieces)
+    for (const auto &v : piece.vertices) {
+      const erosim::Vec3 x = b.x + erosim::rotate(r, v);
+      if ((up == 1 ? x.y : x.z) <= leave_height) return false;
+    }
+  return true;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -528,6 +562,7 @@ void FixErodent::compute_contacts()
     dd.force = {s[0], s[1], two_d ? 0.0 : s[2]};
     dd.torque = two_d ? Vec3{0.0, 0.0, s[5]} : Vec3{s[3], s[4], s[5]};
     dd.contacts = static_cast<int>(s[6]);
+    if (dd.contacts > 0) dd.touched = 1;
   }
   contact_energy = total[n - 3];
   friction_work += total[n - 2];
@@ -565,7 +600,7 @@ double FixErodent::compute_scalar()
 
 /* ----------------------------------------------------------------------
    1 contact (penalty) energy, 2 friction work, 3 damping work, 4 erodent kinetic energy,
-   5 contacts, 6 active erodents
+   5 contacts, 6 active erodents, 7 erodents that have struck and left (has_left)
 ------------------------------------------------------------------------- */
 
 double FixErodent::compute_vector(int n)
@@ -579,7 +614,8 @@ double FixErodent::compute_vector(int n)
     return ke;
   }
   double count = 0.0;
-  for (const auto &d : dyn) count += (n == 4) ? d.contacts : d.active;
+  for (size_t e = 0; e < dyn.size(); ++e)
+    count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : has_left(e);
   return count;
 }
 
@@ -700,7 +736,7 @@ void FixErodent::write_restart(FILE *fp)
     const auto &b = bodies[e];
     const double vals[] = {static_cast<double>(b.id), b.x.x, b.x.y, b.x.z, b.v.x, b.v.y, b.v.z, b.q.w, b.q.x,
                            b.q.y, b.q.z, b.L.x, b.L.y, b.L.z, static_cast<double>(dyn[e].active),
-                           static_cast<double>(dyn[e].checked)};
+                           static_cast<double>(dyn[e].checked + 2 * dyn[e].touched)};
     buf.insert(buf.end(), std::begin(vals), std::end(vals));
   }
   if (comm->me == 0) {
@@ -731,7 +767,9 @@ void FixErodent::restart(char *raw)
     b.q = {p[7], p[8], p[9], p[10]};
     b.L = {p[11], p[12], p[13]};
     dyn[e].active = static_cast<int>(p[14]);
-    dyn[e].checked = static_cast<int>(p[15]);
+    // checked + 2 touched (files written before the touched flag hold checked alone)
+    dyn[e].checked = static_cast<int>(p[15]) & 1;
+    dyn[e].touched = (static_cast<int>(p[15]) >> 1) & 1;
   }
 }
 

@@ -43,6 +43,7 @@ class FixErodent : public Fix {
     int contacts = 0;
     int active = 0;            // moving and touching
     int checked = 0;           // start-up overlap check done
+    int touched = 0;           // has been in contact since it was activated
   };
   std::vector<Dynamic> dyn;
 
@@ -54,6 +55,7 @@ class FixErodent : public Fix {
   double mu;                   // Coulomb friction coefficient
   double slip_velocity;        // regularisation of friction below this sliding speed
   double tunnel_fraction;      // tunnelling stop: depth > r_c + fraction * erodent size (0: off)
+  double leave_height;         // has_left: the lowest vertex above this height (-1e300: not asked)
   std::vector<double> tunnel_limit;    // per erodent, set in init()
   std::vector<double> reach;           // per erodent: radius within which a particle can touch it
   double reach_rc;                     // the contact radius `reach` was computed for
@@ -69,6 +71,7 @@ class FixErodent : public Fix {
   void read_definitions(const std::string &text, const std::string &source);
   void compute_contacts();
   void activate_due();
+  bool has_left(size_t e) const;
   void write_trajectory();
   void write_vtk();
   double target_modulus();

@@ -135,6 +135,13 @@ TEST(Parser, BuildsBodiesAndReportsLines)
     EXPECT_TRUE(found) << e;
   }
   EXPECT_NEAR(b.activate_time, 1e-5, 1e-20);
+  EXPECT_FALSE(b.activate_after_previous);
+  std::vector<ErodentSpec> chained;
+  ASSERT_EQ(parse_erodents("erodent 3\n density 1\n position 0 0 0\n activate after_previous\n shape box 1 1 1\nend\n",
+                           chained), "");
+  ErodentBody c;
+  ASSERT_EQ(build_body(chained[0], 3, c), "");
+  EXPECT_TRUE(c.activate_after_previous);
 
   std::vector<ErodentSpec> bad;
   EXPECT_NE(parse_erodents("erodent 1\n density -3\nend\n", bad).find("line 2: erodent 1: density = -3 must be > 0"),
@@ -147,6 +154,10 @@ TEST(Parser, BuildsBodiesAndReportsLines)
             std::string::npos);
   bad.clear();
   EXPECT_NE(parse_erodents("erodent 1 density 1 position 0 0 0 shape box 1 1 nan end\n", bad).find("not a finite"),
+            std::string::npos);
+  bad.clear();
+  EXPECT_NE(parse_erodents("erodent 1 density 1 position 0 0 0 activate later shape box 1 1 1 end\n", bad)
+                .find("expected a number for activate (a time, or after_previous), found 'later'"),
             std::string::npos);
 }
 

@@ -10,6 +10,8 @@
 //     velocity <vx> <vy> <vz>  (default 0)
 //     omega <wx> <wy> <wz>     angular velocity, lab frame (default 0)
 //     activate <t>             simulation time at which it starts to move and touch (default 0)
+//     | activate after_previous  when every erodent defined before it has struck the target
+//                              and left it (out of contact, moving away from the surface)
 //     shape rhomboid <A_deg> <h> <w>     | shape box <lx> <ly> <lz>
 //     | shape hull <n>  followed by n vertex lines "x y z" (convex hull of the points)
 //     | piece <nv> <nf>  followed by nv vertex lines "x y z" and nf face lines
@@ -37,6 +39,7 @@ struct ErodentSpec {
   Vec3 position, velocity, omega;
   Quat orientation;
   double activate_time = 0.0;
+  bool activate_after_previous = false;
   std::vector<ConvexPiece> pieces;
   int line = 0;    // where it was defined, for messages
 };
@@ -51,6 +54,7 @@ struct ErodentBody {
   Vec3 x, v, L;                   // centroid, velocity, lab angular momentum
   Quat q;                         // principal frame -> lab
   double activate_time = 0.0;
+  bool activate_after_previous = false;    // instead of activate_time
 };
 
 class TokenStream {
@@ -147,8 +151,11 @@ inline std::string parse_erodents(const std::string &text, std::vector<ErodentSp
         if (!(err = vec("velocity", e.velocity)).empty()) return err;
       } else if (k == "omega") {
         if (!(err = vec("omega", e.omega)).empty()) return err;
+      } else if (k == "activate" && ts.peek() == "after_previous") {
+        ts.next();
+        e.activate_after_previous = true;
       } else if (k == "activate") {
-        if (!(err = number("activate", e.activate_time)).empty()) return err;
+        if (!(err = number("activate (a time, or after_previous)", e.activate_time)).empty()) return err;
         if (e.activate_time < 0.0) return fail(kl, who + ": activate time must be >= 0");
       } else if (k == "quaternion") {
         Quat q;
@@ -306,6 +313,7 @@ inline std::string build_body(const ErodentSpec &spec, int dimension, ErodentBod
   body.v = spec.velocity;
   body.L = angular_momentum(body.q, spec.omega, body.principal);
   body.activate_time = spec.activate_time;
+  body.activate_after_previous = spec.activate_after_previous;
   if (dimension == 2) {
     body.x.z = 0.0;
     body.v.z = 0.0;

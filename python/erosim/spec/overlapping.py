@@ -1,12 +1,14 @@
 """Overlapping 3D impacts of sample particles on one target (scene kind sample_3d with
 ``sample.isolated = false``): the reference study's erosion-rate scene.
 
-The particles land at points drawn uniformly over an impact area about the origin, launched in
-groups; group g (from 0) starts at g * group_time, and the dose curve has a point after each.
-There is no erodent-erodent contact, and the particles (a few hundred um) are larger than the
-impact area (100 um in the reference scene), so two of them must never be near the surface
-together: the members of a group follow one another, each activated four spacings above its
-impact point when the one before has had its flight, a contact allowance and its rebound.  The target surface is z = 0, the particles fly
+The particles land at points drawn uniformly over an impact area about the origin, in launch
+groups (one dose-curve point and one restart per group).  There is no erodent-erodent contact,
+and the particles (a few hundred um) are larger than the impact area (100 um in the reference
+scene), so two of them must never be near the surface together: each particle starts four
+spacings above its impact point and is activated when the one before has struck and left
+(fix erodent ``activate after_previous``), and a group ends when its last particle has left.
+A group is cut off at the latest at g * group_time, a schedule with generous allowances.
+The target surface is z = 0, the particles fly
 along +x and down, as in the isolated scene (spec.isolated), whose geometry each particle reuses.
 """
 
@@ -108,19 +110,18 @@ class OverlappingImpacts(TargetPhysics):
         return 4.0 * self.spacing_m
 
     def _flight_and_contact_s(self, k: int) -> tuple[float, float]:
-        """Particle k's flight from its activation to the surface, and the time allowed for its
-        contact and for its rebound to carry it one size clear: ten crater scales at its normal
-        speed (a rigid-plastic indentation to about one crater scale lasts about two) plus its
-        size at its speed."""
+        """Particle k's flight from its activation to the surface, and a generous time for its
+        contact and for its rebound to lift it clear: ten crater scales at its normal speed (a
+        rigid-plastic indentation to about one crater scale lasts about two), plus its size and
+        the start height at a fifth of its speed.  Only a time limit: the next particle comes
+        when this one has left."""
         one = self.single(k)
         vn = one.speed_mps * math.sin(math.radians(self.alpha_deg))
-        return self.gap_m() / vn, 10.0 * one.crater_scale() / vn + one.size_m() / one.speed_mps
+        return self.gap_m() / vn, 10.0 * one.crater_scale() / vn + (one.size_m() + self.gap_m()) / (0.2 * one.speed_mps)
 
     def _offsets_in_group_s(self) -> list[float]:
-        """Each particle's activation time after the start of its group: the members of a group
-        follow one another, each when the one before has had its flight, contact and rebound
-        allowance (without erodent-erodent contact, two particles must never be at the surface
-        together)."""
+        """Each particle's latest activation after the start of its group: the one before has had
+        its flight, contact allowance and rebound."""
         out, t = [], 0.0
         for k in range(self.n_particles):
             if k % self.group_size == 0:
@@ -131,8 +132,8 @@ class OverlappingImpacts(TargetPhysics):
         return out
 
     def group_time(self) -> float:
-        """The longest group's members' flights and allowances end to end (one length for every
-        group, so group g starts at g * group_time)."""
+        """The time limit of a group: its members' flights and allowances end to end, the longest
+        group's (group g is cut off at g * group_time at the latest)."""
         if self.group_time_s:
             return self.group_time_s
         offsets = self._offsets_in_group_s()
@@ -141,6 +142,8 @@ class OverlappingImpacts(TargetPhysics):
         return max(offsets[k] + sum(self._flight_and_contact_s(k)) for k in last)
 
     def activation_times_s(self) -> np.ndarray:
+        """The latest activation of each particle under the time limits (the actual one comes
+        when the particle before has left: fix erodent activate after_previous)."""
         t_group = self.group_time()
         return np.array([(k // self.group_size) * t_group + off for k, off in enumerate(self._offsets_in_group_s())])
 
@@ -196,12 +199,12 @@ class OverlappingImpacts(TargetPhysics):
 
         lines = [f"# written by erosim (spec.overlapping): {self.n_particles} particles in groups of "
                  f"{self.group_size}, seed {self.seed}; SI units"]
-        starts, activate = self.start_positions_m(), self.activation_times_s()
+        starts = self.start_positions_m()
         for k in range(self.n_particles):
             one = self.single(k)
             pieces = [(verts, piece.faces) for piece, verts in zip(one.pieces, one.lab_vertices_m())]
             lines += erodent_block(one.particle_id, self.erodent_density, starts[k], one.velocity_mps(), pieces,
-                                   activate_s=activate[k])
+                                   activate_s=0.0, after_previous=k > 0)
         return "\n".join(lines) + "\n"
 
     def top_m(self) -> float:
@@ -219,4 +222,5 @@ class OverlappingImpacts(TargetPhysics):
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
                 "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.top_m(), "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "NDUMP": self.dump_every,
-                "CFL": self.cfl, "ETOL": self.energy_tolerance, "NGROUPS": self.n_groups, "TGROUP": self.group_time(), "RESUME": int(resume)}
+                "CFL": self.cfl, "ETOL": self.energy_tolerance, "NGROUPS": self.n_groups, "GSIZE": self.group_size,
+                "NPART": self.n_particles, "TGROUP": self.group_time(), "LEAVE": self.gap_m(), "RESUME": int(resume)}

@@ -76,6 +76,7 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None) -> dict:
     initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y", "z"])
     base_ids = held_base_ids(initial["id"], initial["z"], dx)
     particle_mass = target_material(spec.target_material).density * dx ** 3
+    ends = group_end_times(run_dir)
     rows = []
     for g in range(1, completed_groups(run_dir) + 1):
         f = read_frame(run_dir / f"target_group_{g}.dump", DUMP_COLUMNS)
@@ -83,15 +84,35 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None) -> dict:
         rows.append({"group": g, "erodents": min(g * spec.group_size, spec.n_particles),
                      "erodent_mass_kg": spec.launched_mass_kg(g), "removed_particles": int(removed.sum()),
                      "removed_mass_kg": float(removed.sum()) * particle_mass,
-                     "fragments": int(len(set(labels[removed].tolist())))})
+                     "fragments": int(len(set(labels[removed].tolist()))),
+                     "end_time_s": ends.get(g),
+                     # cut off by the time limit with a particle of the group not yet clear of the target
+                     "ended_at_time_limit": bool(ends.get(g) is not None and ends[g] >= g * spec.group_time() * (1 - 1e-9))})
     return {"groups": rows}
+
+
+def group_end_times(run_dir: Path) -> dict[int, float]:
+    """Simulated time at the end of each group (group_times.txt: "<g> <time>" lines)."""
+    path = Path(run_dir) / "group_times.txt"
+    out = {}
+    if path.is_file():
+        for line in path.read_text().splitlines():
+            words = line.split()
+            if len(words) == 2 and words[0].isdigit():
+                out[int(words[0])] = float(words[1])
+    return out
 
 
 def impacts(run_dir: Path, spec: OverlappingImpacts, groups: int) -> list[dict]:
     """Per particle of the complete groups: impact and rebound speed and angle, tumbling sense
     (erosim.analysis.tumbling, spin about y with forward negative as in 2D), first contact."""
     trajectories = read_trajectories(trajectory_files(run_dir))
-    activation = spec.activation_times_s()
+    activated = {}      # particle id -> the time of its first active row
+    for pid, rows in trajectories.items():
+        on = rows[rows[:, COL["active"]] > 0.5]
+        if len(on):
+            activated[pid] = float(on[0, COL["time"]])
+    ids = [p.particle_id for p in spec.particles]
     out = []
     for k, particle in enumerate(spec.particles[: min(groups * spec.group_size, spec.n_particles)]):
         rows = trajectories.get(particle.particle_id)
@@ -115,9 +136,10 @@ def impacts(run_dir: Path, spec: OverlappingImpacts, groups: int) -> list[dict]:
                     "primary_spin_change_rad_per_s": turn["primary_spin_change_rad_per_s"],
                     "first_contact_time_s": float(touched[0, COL["time"]]) if len(touched) else None,
                     "last_contact_time_s": float(touched[-1, COL["time"]]) if len(touched) else None,
-                    # the schedule's contact allowance was too short where this is true
-                    "in_contact_when_next_activated": bool(len(touched) and k + 1 < len(activation)
-                                                           and touched[-1, COL["time"]] > activation[k + 1])})
+                    # struck again after the next one was activated (a tumbling second strike)
+                    "in_contact_when_next_activated": bool(len(touched) and k + 1 < len(ids)
+                                                           and ids[k + 1] in activated
+                                                           and touched[-1, COL["time"]] > activated[ids[k + 1]])})
     return out
 
 
@@ -153,6 +175,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         "erosion_rate_mm3_per_g": 1e6 * float(removed[-1]) / density / float(launched[-1]),
         "fraction_tumbling_forward": senses.count("forward") / len(senses) if senses else None,
         "impacts_in_contact_when_next_activated": sum(h["in_contact_when_next_activated"] for h in hits),
+        "groups_ended_at_time_limit": sum(bool(g["ended_at_time_limit"]) for g in groups),
+        "simulated_time_s": groups[-1]["end_time_s"],
         **surface, "seed": spec.seed, "particles": int(last.natoms),
     }
     energy = energy_histories(run_dir)
