@@ -123,7 +123,7 @@ convergence-cfl: install
 	$(CONVERGENCE) --vary run.cfl=$(CFLS) --set target.spacing_um=$(LADDER_SPACING) -o docs/convergence_cfl.json
 
 # the reference study's erosion-rate scenes (issue 6): 105 overlapping 3D impacts at 15/30/45/60 deg
-# and at 30 deg without thermal softening, then the rate against angle.  About 47 CPU hours a
+# and at 30 deg without thermal softening, then the rate against angle.  About 40-50 CPU hours a
 # scene at 10 um (docs/scenes.md): a cluster job (NP ranks each; an interrupted scene continues
 # with erosim run --resume DIR); not part of speed-accuracy
 NP ?= 1
