@@ -200,3 +200,33 @@ def test_the_reference_erosion_rate_scenes_have_its_settings():
         angles.append(s.alpha_deg)
         assert scene.physics.thermal_softening == (path != OVERLAPPING_3D_NO_THERMAL)
     assert angles[:4] == ref["impact_angles_deg"] and angles[4] == 30.0
+
+
+def test_erosim_run_analyze_and_resume_of_an_overlapping_scene(tmp_path, capsys):
+    """The command line on a sample file of two 40 um spheres (seconds at 30 um): `erosim run`
+    writes the dose curve and analysis and records the run; `erosim analyze` and `erosim
+    erosion-rate` read the directory; `erosim run --resume` finds it complete."""
+    from erosim.cli import main as cli
+    from erosim.samples.sample_file import spheres, write_sample
+    from erosim.workflow.run_index import latest_status
+
+    write_sample(tmp_path / "two.json", {"kind": "sphere", "seed": 0, "n": 2, "density_kg_m3": 3950.0,
+                                          "particles": spheres(2, 0, 40.0, 3950.0, subdivisions=1)})
+    (tmp_path / "two.toml").write_text(SCENE.format(target="", extra='impact_area_um = [40.0, 40.0]\ngroup_size = 1\n'
+                                                    'source = "file"\nfile = "two.json"\nmaterial = "alumina"')
+                                       .replace("n_particles = 3", "n_particles = 2").replace("spacing_um = 20.0",
+                                                                                              "spacing_um = 30.0"))
+    out = tmp_path / "runs"
+    assert cli(["run", str(tmp_path / "two.toml"), "--out", str(out), "--no-progress"]) == 0
+    (entry,) = latest_status(out).values()
+    assert entry["status"] == "finished" and entry["groups"] == 2
+    run_dir = next(out.glob("ov-*"))
+    for name in ("dose.json", "analysis.json", "results.h5", "dose.png", "group_times.txt", "erodents.in"):
+        assert (run_dir / name).is_file(), name
+    assert cli(["analyze", str(run_dir)]) == 0
+    capsys.readouterr()
+    # erosion-rate takes the run as a point (its angle and rate); one angle draws no curve
+    assert cli(["erosion-rate", str(run_dir), "--out", str(tmp_path / "rate")]) == 2
+    assert "needs at least 3 impact angles, got 1" in capsys.readouterr().err
+    assert cli(["run", "--resume", str(run_dir), "--no-progress"]) == 0
+    assert "2 group(s) complete" in capsys.readouterr().out
