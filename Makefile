@@ -11,7 +11,7 @@ JOBS ?= 2
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
   speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table \
-  erosion-rate-3d
+  erosion-rate-3d fidelity-rows-fine
 
 install: $(STAMP) plugin
 
@@ -84,7 +84,7 @@ CFLS ?= 0.6,0.3,0.15
 CONVERGENCE = $(VENV)/bin/erosim convergence $(LADDER_SCENE) --tolerance 5% --workers $(JOBS) --out runs/convergence
 
 speed-accuracy: stability cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows \
-  fidelity-table
+  fidelity-rows-fine fidelity-table
 
 # the SPH rungs of the fidelity ladder on the eight validation rows at FIDELITY_SPACING: 2D plane
 # strain and the periodic 3D slice (4 layers), as docs/validation_rhomboid_{2d,slice3d}_<S>um.json
@@ -96,10 +96,19 @@ fidelity-rows: install
 	  --dimension 3 --slice-layers 4 --workers $(JOBS) --out runs/validation \
 	  -o docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json
 
+# the fine 2D rung: the eight rows at FINE_SPACING with the artificial stress that spacing needs
+# (docs/convergence_spacing.md); about 4-5 CPU hours at 20 um
+FINE_SPACING ?= 20
+fidelity-rows-fine: install
+	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FINE_SPACING) \
+	  --artificial-stress 0.3 --workers $(JOBS) --out runs/validation \
+	  -o docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json
+
 # docs/fidelity_table.md: every rung's errors, mechanisms, tumbling and cost on the validation
 # rows, assembled from the validate reports in docs/ (it runs nothing)
 FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json \
-  docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_2d_40um.json
+  docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_2d_40um.json \
+  docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json
 fidelity-table: install
 	$(VENV)/bin/erosim report fidelity $(FIDELITY_REPORTS) -o docs/fidelity_table.md
 

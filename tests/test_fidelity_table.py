@@ -67,6 +67,8 @@ def test_labels_name_the_rung():
     assert rung_label(SPH["settings"]) == "SPH 2D, 40 um"
     assert rung_label({"dimension": 3, "slice_layers": 4, "spacing_um": 60.0, "rate_model": "johnson_cook"}) == \
         "SPH 3D slice (4 layers), 60 um, johnson_cook rate"
+    assert rung_label({"dimension": 2, "spacing_um": 20.0, "artificial_stress": 0.3}) == \
+        "SPH 2D, 20 um, artificial stress 0.3"
 
 
 def test_the_command_writes_the_table_with_every_rung_and_the_reference_model(tmp_path, cases):

@@ -28,6 +28,8 @@ def rung_label(settings: dict) -> str:
     spacing = settings.get("spacing_um")
     rate = settings.get("rate_model")
     text = where + (f", {spacing:g} um" if spacing is not None else "")
+    eps = settings.get("artificial_stress") or 0.0
+    text += f", artificial stress {eps:g}" if eps > 0 else ""
     return text + (f", {rate} rate" if rate not in (None, "cowper_symonds", "reference") else "")
 
 
