@@ -465,7 +465,7 @@ void FixErodent::compute_contacts()
       const auto &b = bodies[active[a]];
       const Vec3 p = erosim::rotate_back(fr.r, d);
       double phi = 1e300;
-      Vec3 nloc;
+      const erosim::ConvexPiece *touched_piece = nullptr;
       for (const auto &piece : b.pieces) {
         double best = -1e300;
         int face = -1;
@@ -480,11 +480,12 @@ void FixErodent::compute_contacts()
         }
         if (face >= 0 && best < phi) {
           phi = best;
-          nloc = piece.planes[face].n;
+          touched_piece = &piece;
         }
       }
       const double delta = rc - phi;
       if (delta <= 0.0) continue;
+      const Vec3 nloc = erosim::contact_normal(*touched_piece, p, phi, 1e-9 * rc, two_d);
       if (!dyn[active[a]].checked && phi < 0.0) inside.record(tag[i], b.id, -phi, x[i]);
       if (tunnel_fraction > 0.0 && erosim::is_tunnelling(phi, tunnel_limit[active[a]]) &&
           -phi > tunnel[a].value) {

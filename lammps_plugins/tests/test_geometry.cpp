@@ -206,3 +206,30 @@ TEST(OffsetRadius, ReachesBeyondASharpEdgeByOffsetOverSinHalfAngle)
   EXPECT_LT(plane_distance(p, {apex - 1e-6, 0.0, 0.0}, face), r);
   EXPECT_GT(plane_distance(p, {apex + 1e-6, 0.0, 0.0}, face), r);
 }
+
+TEST(ContactNormal, IsTheFaceNormalOrTheBisectorOnATie)
+{
+  ConvexPiece c = box(2.0, 2.0, 2.0);
+  ASSERT_EQ(check_and_build_planes(c, "cube"), "");
+  int face;
+  // beside the +x face: its normal
+  const Vec3 a = {1.05, 0.2, -0.3};
+  Vec3 n = contact_normal(c, a, plane_distance(c, a, face), 1e-12, false);
+  EXPECT_NEAR(n.x, 1.0, 1e-12);
+  EXPECT_NEAR(std::fabs(n.y) + std::fabs(n.z), 0.0, 1e-12);
+  // on the diagonal of the grown (+x, -z) edge, rounded one way: the bisector, not one face
+  const Vec3 b = {1.05 + 1e-15, 0.2, -1.05};
+  n = contact_normal(c, b, plane_distance(c, b, face), 1e-12, false);
+  EXPECT_NEAR(n.x, std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(n.z, -std::sqrt(0.5), 1e-12);
+  // at a grown corner: the three faces' diagonal
+  const Vec3 corner = {1.05, -1.05, 1.05};
+  n = contact_normal(c, corner, plane_distance(c, corner, face), 1e-12, false);
+  EXPECT_NEAR(n.x, 1.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(n.y, -1.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(n.z, 1.0 / std::sqrt(3.0), 1e-12);
+  // a 2D prism ignores its end faces: beside the +x face and beyond the +z end, still +x
+  const Vec3 e = {1.05, 0.0, 1.05};
+  n = contact_normal(c, e, 0.05, 1e-12, true);
+  EXPECT_NEAR(n.x, 1.0, 1e-12);
+}

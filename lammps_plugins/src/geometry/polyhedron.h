@@ -168,6 +168,21 @@ inline double plane_distance(const ConvexPiece &p, const Vec3 &x, int &face)
   return best;
 }
 
+// Outward contact normal at x, whose plane_distance is `value`: the normal of the maximising
+// plane, or where several planes reach `value` within `tol` (x on the diagonal of a grown edge
+// or corner) the normalised sum of theirs, so that mirror-image points get mirror-image normals
+// whatever the rounding.  skip_z_faces: leave out planes with |n.z| > 0.5 (2D prism end faces).
+inline Vec3 contact_normal(const ConvexPiece &p, const Vec3 &x, double value, double tol, bool skip_z_faces)
+{
+  Vec3 sum;
+  for (const auto &pl : p.planes) {
+    if (skip_z_faces && std::fabs(pl.n.z) > 0.5) continue;
+    if (dot(pl.n, x) - pl.d >= value - tol) sum = sum + pl.n;
+  }
+  const double len = norm(sum);
+  return len > 0.0 ? (1.0 / len) * sum : sum;
+}
+
 // Radius about the origin of the region in which plane_distance(p, x) < offset: the piece with
 // every face plane pushed out by `offset`, whose vertices lie beyond the piece's own by up to
 // offset / sin(half the edge or vertex angle) at sharp edges, so the bounding radius plus the
