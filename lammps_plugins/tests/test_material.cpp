@@ -201,6 +201,27 @@ TEST(MaterialPoint, FailedPointCarriesNoTensionNorShear)
   EXPECT_GT(st.p, 0.0);
 }
 
+TEST(MaterialPoint, FailedPointSignalSpeedHasNoShearTerm)
+{
+  // intact: sqrt(dp/drho + 4G/(3 rho)); failed: the bulk term alone, c0 at rest density, and
+  // expanded twentyfold in free flight not the shear term that grows as 1/rho
+  const Material m = al6061();
+  PointState st;
+  st.rho = m.rho0;
+  const double shear0 = 4.0 * m.shear_modulus / (3.0 * m.rho0);
+  EXPECT_NEAR(sound_speed(m, st), std::sqrt(5240.0 * 5240.0 + shear0), 1e-9 * 6000.0);
+  st.D = 1.0;
+  EXPECT_NEAR(sound_speed(m, st), 5240.0, 1e-9 * 5240.0);
+  st.rho = m.rho0 / 20.0;
+  double dp = 0.0;
+  eos_pressure(m.eos, m.rho0, st.rho, st.e, &dp);
+  const double bulk = dp > 0.0 ? dp : 0.0;
+  EXPECT_NEAR(sound_speed(m, st), std::sqrt(bulk), 1e-9 * 5240.0);
+  st.D = 0.0;
+  EXPECT_NEAR(sound_speed(m, st), std::sqrt(bulk + 20.0 * shear0), 1e-9 * 16000.0);
+  EXPECT_GT(sound_speed(m, st), 2.5 * 5240.0);    // what set the time step before
+}
+
 TEST(MaterialPoint, StopsNearTheEosSingularity)
 {
   Material m = al6061();

@@ -59,12 +59,16 @@ inline const char *status_text(PointStatus s)
   }
 }
 
-// Elastic longitudinal (P-wave) signal speed at the current state.
+// Elastic longitudinal (P-wave) signal speed at the current state: sqrt(dp/drho + 4G/(3 rho)).
+// A failed point (D >= 1) carries no deviatoric stress, so it has the bulk term alone: with
+// the shear term, a failed fragment expanding in free flight (rho to about rho0/20) reached
+// 4.5 times the intact speed and set the time step of the whole run.
 inline double sound_speed(const Material &m, const PointState &st)
 {
   double dpdrho = 0.0;
   eos_pressure(m.eos, m.rho0, st.rho, st.e, &dpdrho);
-  const double c2 = (dpdrho > 0.0 ? dpdrho : 0.0) + 4.0 * m.shear_modulus / (3.0 * st.rho);
+  const double shear = st.D >= 1.0 ? 0.0 : 4.0 * m.shear_modulus / (3.0 * st.rho);
+  const double c2 = (dpdrho > 0.0 ? dpdrho : 0.0) + shear;
   return std::sqrt(c2 > 0.0 ? c2 : 0.0);
 }
 
