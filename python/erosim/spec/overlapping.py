@@ -15,7 +15,6 @@ along +x and down, as in the isolated scene (spec.isolated), whose geometry each
 from __future__ import annotations
 
 import math
-from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -80,15 +79,13 @@ class OverlappingImpacts(TargetPhysics):
 
     # -- the particles ------------------------------------------------------------------------
     def single(self, k: int) -> IsolatedImpact:
-        """Particle k as an isolated impact at the origin (its geometry, mass and launch)."""
-        return self._singles[k]
-
-    @cached_property
-    def _singles(self) -> list[IsolatedImpact]:
-        return [IsolatedImpact(particle_id=p.particle_id, pieces=p.pieces, orientation_quaternion=p.orientation_quaternion,
-                               erodent_density=self.erodent_density, speed_mps=p.speed_mps, alpha_deg=self.alpha_deg,
-                               target_material=self.target_material, spacing_m=self.spacing_m,
-                               boundary=self.boundary, **self.physics()) for p in self.particles]
+        """Particle k as an isolated impact at the origin (its geometry, mass and launch).  Not
+        cached: model_copy(update=...) would carry a cache of the old particles along."""
+        p = self.particles[k]
+        return IsolatedImpact(particle_id=p.particle_id, pieces=p.pieces, orientation_quaternion=p.orientation_quaternion,
+                              erodent_density=self.erodent_density, speed_mps=p.speed_mps, alpha_deg=self.alpha_deg,
+                              target_material=self.target_material, spacing_m=self.spacing_m,
+                              boundary=self.boundary, **self.physics())
 
     def physics(self) -> dict:
         return {k: getattr(self, k) for k in TargetPhysics.model_fields}
