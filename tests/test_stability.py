@@ -90,7 +90,7 @@ def test_tensile_clumping_stops_and_the_artificial_stress_named_as_remedy_cures_
     assert r["diagnostic"] == "clumping", r["message"]
     m = re.search(r"particles (\d+) and (\d+) are ([0-9.]+) x the initial spacing apart \(limit 0.3\)", r["message"])
     assert m, r["message"]
-    assert float(m.group(3)) < 0.3 and m.group(1) != m.group(2)
+    assert float(m.group(3)) <= 0.3 and m.group(1) != m.group(2)      # printed to 6 digits; the stop is < 0.3
     assert "artificial_stress" in r["message"]
     cured = quick["quick_v500_a90_as0.3"]
     assert cured["outcome"] == OK, cured["message"]

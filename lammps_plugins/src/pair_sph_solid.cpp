@@ -437,7 +437,7 @@ void PairSPHSolid::compute(int eflag, int vflag)
     erosim::ParticleFault pair_fault;
     if (erosim::gather_fault(world, clump, pair_fault))
       error->all(FLERR,
-                 "pair sph/solid: tensile instability: particles {} and {} are {:.3g} x the initial spacing apart "
+                 "pair sph/solid: tensile instability: particles {} and {} are {:.6g} x the initial spacing apart "
                  "(limit {}) at step {}, both intact and in tension, at ({:.6g}, {:.6g}, {:.6g}); the SPH "
                  "particles are clumping: switch on the artificial stress ('artificial_stress 0.3 4 spacing' of "
                  "pair_style sph/solid), or refine the spacing",
