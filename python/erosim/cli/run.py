@@ -35,9 +35,9 @@ def main(args) -> int:
     if scene.scene.kind == "sample_3d" and not scene.sample.isolated:
         spec = sample_impacts.overlapping_spec(scene, sample_impacts.load_sample(scene, Path(args.scene).parent))
         run_dir = new_scene_run_dir(args.out, args.scene, scene)
+        size_um = " x ".join(f"{1e6 * c:.0f}" for c in spec.target_size())
         print(f"erosim run: {scene.scene.name} -> {run_dir}: {spec.n_particles} overlapping impacts in "
-              f"{spec.n_groups} group(s) of {spec.group_size} on one {spec.target_size()[0] * 1e6:.0f} x "
-              f"{spec.target_size()[1] * 1e6:.0f} x {spec.target_size()[2] * 1e6:.0f} um target")
+              f"{spec.n_groups} group(s) of {spec.group_size} on one {size_um} um target")
         with _failure_recorded(run_dir):
             overlapping.prepare(spec, run_dir)
             return _finish_overlapping(run_dir, args.np or scene.run.nprocs)

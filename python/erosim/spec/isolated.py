@@ -60,6 +60,13 @@ def pieces_centroid(pieces: list[Piece]) -> tuple[np.ndarray, float]:
     return moment / total, total
 
 
+def check_lengths(values, name: str, count: str):
+    """Lengths of a local target or impact area (None passes): each finite, in (0, 0.2] m."""
+    if values is not None and not all(0.0 < c <= 0.2 and math.isfinite(c) for c in values):
+        raise ValueError(f"{name}: {count} lengths in (0, 0.2] m")
+    return values
+
+
 class IsolatedImpact(TargetPhysics):
     """An isolated 3D impact; SI units in the field names except the particle geometry (um)."""
 
@@ -91,9 +98,7 @@ class IsolatedImpact(TargetPhysics):
     @field_validator("target_size_m")
     @classmethod
     def _size(cls, s):
-        if s is not None and not all(0.0 < c <= 0.2 and math.isfinite(c) for c in s):
-            raise ValueError("target_size_m: three lengths in (0, 0.2] m")
-        return s
+        return check_lengths(s, "target_size_m", "three")
 
     # -- geometry -----------------------------------------------------------------------------
     def lab_vertices_m(self) -> list[np.ndarray]:

@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from .isolated import IsolatedImpact, Piece
+from .isolated import IsolatedImpact, Piece, check_lengths
 from .target_physics import TargetPhysics
 
 
@@ -56,16 +56,12 @@ class OverlappingImpacts(TargetPhysics):
     @field_validator("impact_area_m")
     @classmethod
     def _area(cls, a):
-        if not all(0.0 < c <= 0.2 and math.isfinite(c) for c in a):
-            raise ValueError("impact_area_m: two lengths in (0, 0.2] m")
-        return a
+        return check_lengths(a, "impact_area_m", "two")
 
     @field_validator("target_size_m")
     @classmethod
     def _size(cls, s):
-        if s is not None and not all(0.0 < c <= 0.2 and math.isfinite(c) for c in s):
-            raise ValueError("target_size_m: three lengths in (0, 0.2] m")
-        return s
+        return check_lengths(s, "target_size_m", "three")
 
     @model_validator(mode="after")
     def _impacts_inside_the_target(self):

@@ -30,13 +30,13 @@ from ..atomic import write_text_atomic
 from ..inputs.render import render_to
 from ..spec.materials import target_material
 from ..spec.overlapping import OverlappingImpacts
-from . import single_impact
 from .rundir import versions, write_json_atomic
-from .sequence import completed_groups
+from .sequence import completed_groups, run_groups
 
 TEMPLATE = "sequence_3d.lmp.j2"
 KIND = "overlapping_3d"
 DUMP_COLUMNS = ["id", "x", "y", "z", "d_sph_D"]
+INITIAL_COLUMNS = ["id", "x", "y", "z"]
 
 
 def prepare(spec: OverlappingImpacts, run_dir: Path) -> Path:
@@ -57,23 +57,16 @@ def load_spec(run_dir: Path) -> OverlappingImpacts:
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
     """Run the groups not yet complete: from scratch, or from the last complete group's restart."""
-    run_dir = Path(run_dir)
-    spec = load_spec(run_dir)
-    k = completed_groups(run_dir)
-    if k >= spec.n_groups:
-        return 0.0
-    script = "in.lammps" if k == 0 else f"in.resume_{k}.lammps"
-    if k > 0:
-        render_to(TEMPLATE, spec.template_values(k), run_dir / script)
-    return single_impact.run(run_dir, nprocs=nprocs, progress=progress, script=script)
+    return run_groups(run_dir, load_spec(run_dir), TEMPLATE, nprocs, progress)
 
 
-def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None) -> dict:
-    """Removed (detached) target mass after each complete group against the erodent mass launched."""
+def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=None) -> dict:
+    """Removed (detached) target mass after each complete group against the erodent mass launched
+    (``initial``: the frame of target_initial.dump, read here when not given)."""
     run_dir = Path(run_dir)
     spec = spec or load_spec(run_dir)
     dx = spec.spacing_m
-    initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y", "z"])
+    initial = initial if initial is not None else read_frame(run_dir / "target_initial.dump", INITIAL_COLUMNS)
     base_ids = held_base_ids(initial["id"], initial["z"], dx)
     particle_mass = target_material(spec.target_material).density * dx ** 3
     ends = group_end_times(run_dir)
@@ -103,23 +96,17 @@ def group_end_times(run_dir: Path) -> dict[int, float]:
     return out
 
 
-def impacts(run_dir: Path, spec: OverlappingImpacts, groups: int) -> list[dict]:
+def impacts(trajectories: dict, spec: OverlappingImpacts, groups: int) -> list[dict]:
     """Per particle of the complete groups: impact and rebound speed and angle, tumbling sense
-    (erosim.analysis.tumbling, spin about y with forward negative as in 2D), first contact."""
-    trajectories = read_trajectories(trajectory_files(run_dir))
-    activated = {}      # particle id -> the time of its first active row
-    for pid, rows in trajectories.items():
-        on = rows[rows[:, COL["active"]] > 0.5]
-        if len(on):
-            activated[pid] = float(on[0, COL["time"]])
+    (erosim.analysis.tumbling, spin about y with forward negative as in 2D), first and last
+    contact; ``trajectories`` as erosim.analysis.erodents.read_trajectories gives them."""
+    moving = {pid: rows[rows[:, COL["active"]] > 0.5] for pid, rows in trajectories.items()}
+    activated = {pid: float(rows[0, COL["time"]]) for pid, rows in moving.items() if len(rows)}
     ids = [p.particle_id for p in spec.particles]
     out = []
     for k, particle in enumerate(spec.particles[: min(groups * spec.group_size, spec.n_particles)]):
-        rows = trajectories.get(particle.particle_id)
-        if rows is None:
-            continue
-        active = rows[rows[:, COL["active"]] > 0.5]
-        if not len(active):
+        active = moving.get(particle.particle_id)
+        if active is None or not len(active):
             continue
         v_in, v_out = active[0, [COL["vx"], COL["vy"], COL["vz"]]], active[-1, [COL["vx"], COL["vy"], COL["vz"]]]
         force = np.linalg.norm(active[:, [COL["fx"], COL["fy"], COL["fz"]]], axis=1)
@@ -147,7 +134,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     """dose.json, analysis.json (summary, impacts, dose with its steady state), results.h5, dose.png."""
     run_dir = Path(run_dir)
     spec = load_spec(run_dir)
-    dose = dose_curve(run_dir, spec)
+    initial = read_frame(run_dir / "target_initial.dump", INITIAL_COLUMNS)
+    dose = dose_curve(run_dir, spec, initial)
     write_json_atomic(run_dir / "dose.json", dose)
     groups = dose["groups"]
     if not groups:
@@ -158,11 +146,11 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         fit = steady_state_rate(launched, removed, r2_min=0.995) if len(launched) >= 5 else None
     except ValueError:
         fit = None
-    initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y", "z"])
     last = read_frame(run_dir / f"target_group_{groups[-1]['group']}.dump", DUMP_COLUMNS)
     surface = analyze_frame(last, spec.spacing_m, initial)
     xc, yc, zmap = surface.pop("map")
-    hits = impacts(run_dir, spec, len(groups))
+    traj = read_trajectories(trajectory_files(run_dir))
+    hits = impacts(traj, spec, len(groups))
     senses = [h["tumbling"] for h in hits]
     density = target_material(spec.target_material).density
     summary = {
@@ -186,7 +174,6 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
               "dose": {"erodent_mass_kg": launched.tolist(), "removed_mass_kg": removed.tolist(), "steady_state": fit}}
     write_json_atomic(run_dir / "analysis.json", result)
     flat = {k: v for k, v in summary.items() if isinstance(v, (int, float, str)) and not isinstance(v, bool)}
-    traj = read_trajectories(trajectory_files(run_dir))
     write_results(run_dir / "results.h5", KIND, flat, None, summary["original_surface_m"],
                   np.vstack(list(traj.values())) if traj else None, energy, (xc, yc, zmap), dose=result["dose"])
     if make_plots:

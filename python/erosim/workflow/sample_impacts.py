@@ -41,12 +41,19 @@ def load_sample(scene: Scene, scene_dir: Path) -> dict:
     return sample
 
 
+def sample_speeds(scene: Scene, n: int) -> np.ndarray:
+    """The particles' speeds, normal about the mean from the seed (a stream apart from the
+    shapes'), raised to at least a fifth of the mean."""
+    s = scene.sample
+    rng = np.random.default_rng([s.seed, 117])
+    return np.clip(rng.normal(s.speed_mps, s.speed_sd_mps, n), 0.2 * s.speed_mps, None)
+
+
 def member_specs(scene: Scene, sample: dict) -> list[IsolatedImpact]:
     """One isolated impact per particle (the first n_particles), speeds drawn from the seed."""
     s, t, p = scene.sample, scene.target, scene.physics
     particles = sample["particles"][: s.n_particles]
-    rng = np.random.default_rng([s.seed, 117])       # speeds: a stream apart from the shapes'
-    speeds = np.clip(rng.normal(s.speed_mps, s.speed_sd_mps, len(particles)), 0.2 * s.speed_mps, None)
+    speeds = sample_speeds(scene, len(particles))
     density = rigid_material(s.material).density
     specs = []
     for rec, speed in zip(particles, speeds):
@@ -71,8 +78,7 @@ def overlapping_spec(scene: Scene, sample: dict) -> OverlappingImpacts:
     = false), speeds drawn from the seed as for the isolated impacts."""
     s, t, p = scene.sample, scene.target, scene.physics
     particles = sample["particles"][: s.n_particles]
-    rng = np.random.default_rng([s.seed, 117])
-    speeds = np.clip(rng.normal(s.speed_mps, s.speed_sd_mps, len(particles)), 0.2 * s.speed_mps, None)
+    speeds = sample_speeds(scene, len(particles))
     members = []
     for rec, speed in zip(particles, speeds):
         try:

@@ -46,13 +46,19 @@ def completed_groups(run_dir: Path) -> int:
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
     """Run the groups not yet complete: from scratch, or from the last group's restart."""
-    spec = load_spec(run_dir)
+    return run_groups(run_dir, load_spec(run_dir), TEMPLATE, nprocs, progress)
+
+
+def run_groups(run_dir: Path, spec, template: str, nprocs: int = 1, progress: bool = False) -> float:
+    """Run the launch groups of any group template not yet complete: in.lammps from scratch, or
+    in.resume_<k>.lammps (rendered with spec.template_values(k)) from group k's restart."""
+    run_dir = Path(run_dir)
     k = completed_groups(run_dir)
     if k >= spec.n_groups:
         return 0.0
     script = "in.lammps" if k == 0 else f"in.resume_{k}.lammps"
     if k > 0:
-        render_to(TEMPLATE, spec.template_values(k), run_dir / script)
+        render_to(template, spec.template_values(k), run_dir / script)
     return single_impact.run(run_dir, nprocs=nprocs, progress=progress, script=script)
 
 
