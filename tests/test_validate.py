@@ -118,3 +118,40 @@ def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monke
                 "--out", str(tmp_path / "runs"), "--workers", "1"]) != 0
     assert "--artificial-stress 1.5: must lie in [0, 1]" in capsys.readouterr().err
     assert not (tmp_path / "bad.json").exists()
+
+
+def _run_point(run_dir, case, *args):
+    """Stands in for a run: a row for the case's own point, and a mark that this point ran."""
+    (Path(run_dir) / "ran.txt").write_text("yes")
+    return {**_run_or_fail(run_dir, {"point": 1}), "point": int(case["point"]), "depth_um": 200.0}
+
+
+def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatch, capsys):
+    """--resume REPORT: a report whose row 2 failed is finished by running row 2 alone. Row 1 is
+    taken over unchanged with the versions it ran with, the MAPE is over both rows (hand-counted:
+    |120/114 - 1| and |200/212 - 1|), and a report of other settings is refused naming the setting."""
+    import erosim.cli.validate as validate
+
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    first = tmp_path / "first.json"
+    monkeypatch.setattr(validate, "_run_case", _run_or_fail)
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(first), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 1
+    monkeypatch.setattr(validate, "_run_case", _run_point)
+    done = tmp_path / "done.json"
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(first), "-o", str(done),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    rep = json.loads(done.read_text())
+    row1, row2 = rep["rows"]
+    assert row1["depth_um"] == 120.0 and row1["versions"] == json.loads(first.read_text())["settings"]["versions"]
+    assert not (Path(row1["run_dir"]) / "ran.txt").exists()
+    assert row2["point"] == 2 and row2["depth_um"] == 200.0 and (Path(row2["run_dir"]) / "ran.txt").exists()
+    expected = 100 * (abs(120 / 114 - 1) + abs(200 / 212 - 1)) / 2
+    assert rep["mape_percent"]["depth_um"] == pytest.approx(expected)
+    assert rep["settings"]["resumed_from"] == str(first)
+    assert "(kept from the resumed report)" in capsys.readouterr().out
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(done), "--spacing-um", "20",
+                "-o", str(tmp_path / "other.json"), "--out", str(tmp_path / "runs")]) != 0
+    assert "setting 'spacing_um' is 40.0 there but 20.0 here" in capsys.readouterr().err
+    assert not (tmp_path / "other.json").exists()

@@ -43,6 +43,9 @@ def add_parser(sub):
     p.add_argument("--target-material", default=None,
                    help="target of every row, replacing the CSV's target column (default with --materials: the "
                         "material its [calibration] table names, if any)")
+    p.add_argument("--resume", default=None, metavar="REPORT",
+                   help="an earlier report of the same settings: its completed rows are kept, only the others "
+                        "(failed, not run, or not in it) run; the new report names which rows came from it")
     p.add_argument("-o", "--output", required=True, help="report (JSON)")
 
 
@@ -157,27 +160,34 @@ def main(args) -> int:
     for case in cases:
         _spec(case, args.spacing_um, args.dimension, args.slice_layers, args.rate_model,
               eps).template_values()  # all valid first
-    root = new_run_dir(args.out, "validate-rhomboid")
-    dirs = []
-    for case in cases:
-        d = root / f"point-{int(case['point']):03d}"
-        d.mkdir()
-        dirs.append(d)
-    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-        futures = [pool.submit(_run_case, str(d), c, args.spacing_um, args.np, args.dimension, args.slice_layers,
-                               args.rate_model, eps) for d, c in zip(dirs, cases)]
-        rows = []
-        for fut, case, d in zip(futures, cases, dirs):
-            try:
-                rows.append(fut.result())
-            except Exception as exc:      # one failed row must not lose the others: record it
-                rows.append(failed_row(case, d, exc))
-    report = _report(cases, rows, {"fidelity": "sph", "spacing_um": args.spacing_um, "dimension": args.dimension,
-                                   "slice_layers": args.slice_layers if args.dimension == 3 else None,
-                                   "rate_model": args.rate_model, "artificial_stress": eps,
-                                   "thermal_softening": True, "damage": True,
-                                   "friction": 0.1, "cases": str(args.cases), "versions": versions(),
-                                   **_material_settings(cases)})
+    settings = {"fidelity": "sph", "spacing_um": args.spacing_um, "dimension": args.dimension,
+                "slice_layers": args.slice_layers if args.dimension == 3 else None,
+                "rate_model": args.rate_model, "artificial_stress": eps,
+                "thermal_softening": True, "damage": True,
+                "friction": 0.1, "cases": str(args.cases), "versions": versions(),
+                **_material_settings(cases)}
+    kept = resumed_rows(args.resume, settings, cases) if getattr(args, "resume", None) else {}
+    todo = [c for c in cases if int(c["point"]) not in kept]
+    rows_run = {}
+    if todo:
+        root = new_run_dir(args.out, "validate-rhomboid")
+        dirs = []
+        for case in todo:
+            d = root / f"point-{int(case['point']):03d}"
+            d.mkdir()
+            dirs.append(d)
+        with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+            futures = [pool.submit(_run_case, str(d), c, args.spacing_um, args.np, args.dimension, args.slice_layers,
+                                   args.rate_model, eps) for d, c in zip(dirs, todo)]
+            for fut, case, d in zip(futures, todo, dirs):
+                try:
+                    rows_run[int(case["point"])] = fut.result()
+                except Exception as exc:      # one failed row must not lose the others: record it
+                    rows_run[int(case["point"])] = failed_row(case, d, exc)
+    rows = [kept.get(int(c["point"])) or rows_run[int(c["point"])] for c in cases]
+    if kept:
+        settings["resumed_from"] = str(args.resume)
+    report = _report(cases, rows, settings)
     write_json_atomic(args.output, report)
     _print(report, args.output)
     failed = [r for r in rows if r.get("error")]
@@ -190,6 +200,51 @@ def main(args) -> int:
 ROW_KEYS = ("depth_um", "lip_um", "crater_area_um2", "crater_volume_mm3", "rebound_speed_mps", "rebound_angle_deg",
             "tumbling", "primary_spin_change_rad_per_s", "rotation_during_impact_deg", "rebound_tumbling",
             "mechanism", "removed_particles", "cpu_s", "wall_s", "particles")
+
+
+# settings that must agree for a row of an earlier report to be kept (versions may differ: the
+# kept rows carry theirs)
+RESUME_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "rate_model", "artificial_stress",
+                   "thermal_softening", "damage", "friction", "target_materials", "materials_file")
+
+
+def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict]) -> dict[int, dict]:
+    """The completed rows of an earlier report, by point, for the cases whose inputs match.
+
+    Refused when a setting differs (naming it), so rows of different models never share a report.
+    A row is kept when it has no error and its case's inputs (speed, angles, shape) are unchanged;
+    it keeps the versions it ran with under ``versions``."""
+    try:
+        old = json.loads(Path(report_path).read_text())
+        old_settings, old_rows = old["settings"], old["rows"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"--resume {report_path}: not a readable validate report ({exc})") from None
+    for key in RESUME_SETTINGS:
+        if old_settings.get(key) != settings.get(key):
+            raise ValueError(f"--resume {report_path}: setting '{key}' is {old_settings.get(key)!r} there but "
+                             f"{settings.get(key)!r} here; rerun without --resume, or with the same settings")
+    by_point = {int(c["point"]): c for c in cases}
+    old_cases = {}
+    try:
+        old_cases = {int(c["point"]): c for c in read_cases(old_settings["cases"])}
+    except (OSError, ValueError, KeyError):
+        pass                              # the old case file is gone: the row's own measured values are checked
+    kept = {}
+    for row in old_rows:
+        point = row.get("point")
+        if row.get("error") or point not in by_point or row.get("depth_um") is None:
+            continue
+        case = by_point[point]
+        if point in old_cases and any(old_cases[point][k] != case[k] for k in INPUT_COLUMNS):
+            continue
+        if row.get("measured_depth_um") != case["measured_depth_um"]:
+            continue
+        kept[point] = {**row, "versions": row.get("versions") or old_settings.get("versions")}
+    return kept
+
+
+# what defines a row's run: a kept row must have had the same
+INPUT_COLUMNS = ("angularity_deg", "v_mps", "theta_deg", "alpha_deg", "h_mm", "thickness_mm", "target", "erodent")
 
 
 def failed_row(case: dict, run_dir: Path, exc: Exception) -> dict:
@@ -250,5 +305,6 @@ def _print(report: dict, output) -> None:
             continue
         print(f"point {r['point']}: depth {r['depth_um']:.0f} um (measured {r['measured_depth_um']}), lip "
               f"{r['lip_um'] if r['lip_um'] is None else round(r['lip_um'])} um (measured {r['measured_lip_um']}), "
-              f"{r['mechanism']}, {r['tumbling']} tumbling, {r['cpu_s']:.3g} CPU s")
+              f"{r['mechanism']}, {r['tumbling']} tumbling, {r['cpu_s']:.3g} CPU s"
+              + (" (kept from the resumed report)" if r.get("versions") else ""))
     print(f"MAPE depth {errors['depth_um']}, lip {errors['lip_um']}; report {output}")
