@@ -89,12 +89,12 @@ def test_lip_of_an_earlier_impact_knocked_off_by_the_next_one_counted_once():
               Stage(2, ids, after1, after2, np.zeros(len(ids)), (2,), 1.0, 2.0)]
     frags = attribute(stages, traj, {1: square, 2: square}, anchors, DX, 0.0, MASS)
     assert [(f["group"], f["erodent"], f["particles"]) for f in frags] == [(1, 1, 1), (2, 2, 3)]
-    assert frags[0]["mechanism"] == "chip"
+    assert frags[0]["mechanism"] == "other"          # erodent 1 falls along the normal: it cuts no chip
     assert frags[1]["mechanism"] == "lip" and frags[1]["raised_fraction"] == 1.0
     assert sorted(frags[1]["ids"]) == sorted(lip_ids.tolist())
     tot = totals(frags)
     assert tot["by_mechanism"]["lip"]["mass_kg"] == pytest.approx(3 * MASS)
-    assert tot["by_mechanism"]["chip"]["mass_kg"] == pytest.approx(MASS)
+    assert tot["by_mechanism"]["other"]["mass_kg"] == pytest.approx(MASS)
     assert tot["removed_mass_by_group_kg"] == {"1": pytest.approx(MASS), "2": pytest.approx(3 * MASS)}
 
 
@@ -166,3 +166,20 @@ def test_the_mechanism_of_an_impact_is_the_one_that_removed_most():
     frags = [{"mechanism": "chip", "mass_kg": 1.0}, {"mechanism": "pry-out", "mass_kg": 0.7},
              {"mechanism": "pry-out", "mass_kg": 0.7}]
     assert dominant_mechanism(frags) == "tunnelling pry-out"
+
+
+@pytest.mark.parametrize("vx, mechanism", [(0.0, "other"), (-1.0, "other"), (1.0, "chip")])
+def test_a_chip_needs_a_cutting_direction(vx, mechanism):
+    """A square, vertex down, descends onto the surface; a rim particle right of the vertex
+    (x = 2.5) leaves.  Falling along the normal (vx = 0) there is no "ahead": lip-crest failure,
+    ``other``.  Moving right it lies ahead of the cutting vertex: a chip.  Moving left it lies
+    behind: ``other``."""
+    pos = _target()
+    ids = np.arange(1, len(pos) + 1)
+    square = ErodentShape(rhomboid_outline(45.0, 4.0), math.pi / 2)       # vertices at +-2
+    t = np.linspace(0.0, 1.0, 21)
+    traj = {1: _rows(1, t, vx * t, 3.0 - 4.0 * t, vx=vx, vy=-4.0, contacts=(t > 0.25).astype(float))}
+    rim = np.isclose(pos[:, 1], -0.5) & np.isclose(pos[:, 0], 2.5)
+    stage = Stage(1, ids, pos, _fly_off(pos, rim), np.zeros(len(pos)), (1,), 0.0, 1.0)
+    frags = attribute([stage], traj, {1: square}, _anchors(ids, pos), DX, 0.0, MASS)
+    assert [(f["erodent"], f["particles"], f["mechanism"]) for f in frags] == [(1, 1, mechanism)]

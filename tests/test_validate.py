@@ -155,3 +155,35 @@ def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatc
                 "-o", str(tmp_path / "other.json"), "--out", str(tmp_path / "runs")]) != 0
     assert "setting 'spacing_um' is 40.0 there but 20.0 here" in capsys.readouterr().err
     assert not (tmp_path / "other.json").exists()
+
+
+def test_reanalyze_takes_kept_rows_through_this_analysis(tmp_path, monkeypatch):
+    """--resume R --reanalyze: a kept row whose run directory still holds its final dump is
+    analysed again (its CPU time stays the run's); one whose directory is gone is taken as it is,
+    marked reanalysed false; --reanalyze without --resume is refused."""
+    import erosim.cli.validate as validate
+
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    monkeypatch.setattr(validate, "_run_case", _run_point)
+    first = tmp_path / "first.json"
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(first), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 0
+    rows = json.loads(first.read_text())["rows"]
+    (Path(rows[0]["run_dir"]) / "target_final.dump").write_text("stands in for a finished run")
+    seen = []
+
+    def analysed(run_dir, case, wall, nprocs, t0):
+        seen.append(int(case["point"]))
+        return {**_run_point(str(run_dir), case), "depth_um": 150.0, "cpu_s": 0.01}
+
+    monkeypatch.setattr(validate, "_analysed_row", analysed)
+    again = tmp_path / "again.json"
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(first), "--reanalyze", "-o", str(again),
+                "--out", str(tmp_path / "runs")]) == 0
+    row1, row2 = json.loads(again.read_text())["rows"]
+    assert seen == [1]
+    assert row1["depth_um"] == 150.0 and row1["reanalysed"] is True and row1["cpu_s"] == rows[0]["cpu_s"]
+    assert row2["depth_um"] == 200.0 and row2["reanalysed"] is False
+    assert cli(["validate", "rhomboid", str(cases), "--reanalyze", "-o", str(tmp_path / "x.json"),
+                "--out", str(tmp_path / "runs")]) != 0

@@ -26,9 +26,12 @@ erodents launched in it and its time window.  For each stage:
      erodent has tunnelled under it), the particle is above that point, and the edge that
      forms it faces backwards or up (outward normal n with s n_x <= 0: not the rake face
      that pushes a chip ahead).  The roof over a tunnelling erodent, pried out.
-   * ``chip``: otherwise, when at least half of the particles were intact surface material
-     ahead of the erodent's cutting point at first contact (s (x - x_tip) >= -dx, with x_tip
-     the lowest vertex): cut by the impacting particle in the same impact.
+   * ``chip``: otherwise, when the erodent moves along the surface (its velocity entering the
+     stage has a tangential part: a launch along the normal cuts nothing, as in Finnie's
+     micro-cutting) and at least half of the particles were intact surface material ahead of the
+     erodent's cutting point at first contact (s (x - x_tip) >= -dx, with x_tip the lowest
+     vertex): cut by the impacting particle in the same impact.  At normal incidence there is
+     no "ahead": material failing at a lip crest is ``other``, not a chip.
    * ``other``: none of these (e.g. spall from below the crater); reported, not guessed.
 
 Positions before a stage are those of the dump written when the previous group ended, so the
@@ -37,6 +40,7 @@ rules need no time series of the target, only the per-group dumps and the trajec
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +50,9 @@ from .removal import detached
 from .surface import surface_profile
 
 MECHANISMS = ("chip", "lip", "pry-out", "other")
+# a launch whose tangential speed is below this fraction of its speed is along the normal (the
+# round-off of a velocity set from an angle of exactly 90 deg): it has no cutting direction
+TANGENTIAL_ROUNDOFF = 1e-6
 
 
 @dataclass(frozen=True)
@@ -181,7 +188,9 @@ def _classify(p, windows, shapes, dx, y0, centres, prev_surface) -> dict:
         top, nx = _top_edges(polys[c], p[:, 0])
         with np.errstate(invalid="ignore"):
             roofed |= np.any((top < local - 0.5 * dx) & (p[:, 1] > top) & (s[c] * nx <= 0.0), axis=0)
-    ahead = 0.0 if tip_x is None else float(np.mean(s_tip * (p[:, 0] - tip_x) >= -dx))
+    v_in = rows[0, COL["vx"]], rows[0, COL["vy"]]
+    sliding = abs(v_in[0]) > TANGENTIAL_ROUNDOFF * math.hypot(*v_in)
+    ahead = 0.0 if tip_x is None or not sliding else float(np.mean(s_tip * (p[:, 0] - tip_x) >= -dx))
     out.update({"roofed_fraction": float(roofed.mean()), "ahead_fraction": ahead})
     if raised >= 0.5:
         out["mechanism"] = "lip"

@@ -46,6 +46,9 @@ def add_parser(sub):
     p.add_argument("--resume", default=None, metavar="REPORT",
                    help="an earlier report of the same settings: its completed rows are kept, only the others "
                         "(failed, not run, or not in it) run; the new report names which rows came from it")
+    p.add_argument("--reanalyze", action="store_true",
+                   help="with --resume: analyse the kept rows again from their run directories (where these "
+                        "still exist) with this version's analysis, keeping their runs' CPU time")
     p.add_argument("-o", "--output", required=True, help="report (JSON)")
 
 
@@ -134,7 +137,15 @@ def _run_case(run_dir: str, case: dict, spacing_um: float, nprocs: int, dimensio
     single_impact.prepare(spec, run_dir)
     t0 = time.process_time()
     wall = single_impact.run(run_dir, nprocs=nprocs, progress=False)
+    return _analysed_row(run_dir, case, wall, nprocs, t0)
+
+
+def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0: float) -> dict:
+    """The report row of a finished run, analysed now (t0: process time before the run)."""
     s = single_impact.analyze(run_dir)
+    if wall is None:                      # a run analysed again: its wall time as the run recorded it
+        marker = single_impact.finished_marker(run_dir)
+        wall = json.loads(marker.read_text()).get("wall_seconds", 0.0) if marker.is_file() else 0.0
     return {"point": int(case["point"]), "depth_um": s["depth_um"], "lip_um": s["lip_um"] if s["lip_um"] > 0 else None,
             "crater_area_um2": s["crater_area_um2"], "crater_volume_mm3": s["crater_volume_mm3"],
             "rebound_speed_mps": s["rebound_speed_mps"], "rebound_angle_deg": s["rebound_angle_deg"],
@@ -167,6 +178,11 @@ def main(args) -> int:
                 "friction": 0.1, "cases": str(args.cases), "versions": versions(),
                 **_material_settings(cases)}
     kept = resumed_rows(args.resume, settings, cases) if getattr(args, "resume", None) else {}
+    if getattr(args, "reanalyze", False):
+        if not kept:
+            raise ValueError("--reanalyze: needs --resume REPORT with completed rows")
+        kept = {point: reanalysed_row(row, next(c for c in cases if int(c["point"]) == point))
+                for point, row in kept.items()}
     todo = [c for c in cases if int(c["point"]) not in kept]
     rows_run = {}
     if todo:
@@ -241,6 +257,18 @@ def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict]) -> 
             continue
         kept[point] = {**row, "versions": row.get("versions") or old_settings.get("versions")}
     return kept
+
+
+def reanalysed_row(row: dict, case: dict) -> dict:
+    """A kept row analysed again from its run directory (the analysis may have changed since);
+    taken as it is, marked ``reanalysed: false``, where the directory or its final dump is gone."""
+    run_dir = Path(row.get("run_dir") or "")
+    if not (run_dir / "target_final.dump").is_file():
+        return {**row, "reanalysed": False}
+    fresh = _analysed_row(run_dir, case, row.get("wall_s"), 1, time.process_time())
+    # the run's CPU stays what it was; this analysis is not part of the rung's cost
+    return {**fresh, "cpu_s": row.get("cpu_s"), "versions": row.get("versions"), "reanalysed": True,
+            "reanalysed_with": versions()}
 
 
 # what defines a row's run: a kept row must have had the same

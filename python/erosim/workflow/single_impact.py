@@ -145,7 +145,6 @@ def analyze(run_dir: Path) -> dict:
         "peak_spin_rad_per_s": turn["peak_spin_rad_per_s"],
         "failed_particles": int((final[:, 8] >= 1.0).sum()),
         "removed_particles": removed_count,
-        "mechanism": "chip separation" if removed_count > 0 else "pile-up",
         "particles": int(len(final)),
         "spacing_um": 1e6 * dx,
         "far_field_offset_um": 1e6 * (surface - original),
@@ -156,15 +155,22 @@ def analyze(run_dir: Path) -> dict:
     if energy:
         summary["energy_drift_percent"] = max_drift_percent(energy["v_etot"])
     summary.update(_removal_by_mechanism(run_dir, spec))
-    if summary.get("removal_mechanism") == "tunnelling pry-out":
-        # material pried out over a leading edge that tunnelled below the surface (physics.md, 1)
-        summary["mechanism"] = "tunnelling"
+    summary["mechanism"] = crater_mechanism(summary["removal_mechanism"])
     write_results(run_dir / "results.h5", "rhomboid_2d", summary, (centres, profile), surface, traj, energy)
     _plot(run_dir, centres, profile, surface, final, traj, spec, summary)
     _plot_energy(run_dir)
     # last: a summary.json means the whole analysis is done (erosim run --resume relies on it)
     write_json_atomic(run_dir / "summary.json", summary)
     return summary
+
+
+def crater_mechanism(removal_mechanism: str) -> str:
+    """The crater's mechanism from what removed the most mass (erosim.analysis.attribution):
+    a chip cut off ahead of the particle is chip separation, material pried out over a leading
+    edge that tunnelled below the surface is tunnelling (physics.md, 1); a crater that lost no
+    material, or only lip-crest debris or spall (no cutting direction at normal incidence), is
+    pile-up, its removal reported beside it as removal_mechanism and removed_*_mg."""
+    return {"chip separation": "chip separation", "tunnelling pry-out": "tunnelling"}.get(removal_mechanism, "pile-up")
 
 
 def _removal_by_mechanism(run_dir, spec):
