@@ -149,3 +149,22 @@ def test_restart_keeps_erodent_state(lammps, tmp_path):
     after = np.loadtxt(run_dir / "traj2.txt", ndmin=2)[0]
     np.testing.assert_allclose(after[3:13], before[3:13], rtol=1e-12, atol=1e-14)
     assert np.linalg.norm(before[9:12]) > 1.0
+
+
+def test_an_erodent_above_the_targets_reach_is_not_tested_and_still_flies(lammps, tmp_path):
+    """Two active erodents: one descending onto the block (its reach, the cube grown by the
+    contact radius, 2.6e-4 about its centre at 6e-4, overlaps the top particle row at 3.5e-4),
+    one rising at 1.2e-3 (reach from 9.4e-4 up: wholly above the block).  Both are active
+    (f_ero[6] = 2) but only the first is tested for contact (f_ero[8] = 1); the rising one keeps
+    its free flight: 1.2e-3 + 10 m/s x the simulated time."""
+    ero = ("fix ero all erodent body 1 density 7800 position 4e-4 4e-4 6e-4 velocity 0 0 -40 shape box 2e-4 2e-4 "
+           "2e-4 end body 2 density 7800 position 4e-4 4e-4 1.2e-3 velocity 0 0 10 shape box 2e-4 2e-4 2e-4 end "
+           "radius 5e-5 trajectory 10 traj.txt\n")
+    script = _script(tmp_path, ero + "run 100\nprint \"COUNTS $(f_ero[6]) $(f_ero[8])\"\n")
+    result = lammps(script, check=False)
+    assert result.ok, result.error_message()
+    line = next(ln for ln in result.stdout.splitlines() if ln.startswith("COUNTS"))
+    assert [float(w) for w in line.split()[1:]] == [2.0, 1.0]
+    traj = np.loadtxt(result.workdir / "traj.txt")
+    rising = traj[traj[:, 2] == 2][-1]
+    assert rising[0] == 100 and rising[5] == pytest.approx(1.2e-3 + 10.0 * rising[1], rel=1e-8)

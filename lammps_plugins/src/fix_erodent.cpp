@@ -44,13 +44,13 @@ static constexpr int NCOLS = 20;
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), in_reach(0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
 {
   // integrates its own bodies, not atoms: no time_integrate flag (the target has its own fix)
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 7;
+  size_vector = 8;
   array_flag = 1;
   size_array_cols = NCOLS;
   global_freq = 1;
@@ -396,13 +396,28 @@ void FixErodent::end_of_step()
 void FixErodent::compute_contacts()
 {
   const int nbody = static_cast<int>(bodies.size());
+  const bool two_d = domain->dimension == 2;
+  const int up = two_d ? 1 : 2;    // the target's outward normal: +y in 2D, +z in 3D
+  double rc_max = contact_radius;
+  if (contact_radius == 0.0)
+    for (int i = 0; i < atom->nlocal; i++) rc_max = std::max(rc_max, atom->radius[i]);
+  update_reach(rc_max);
+  const double top = group_top(up);
+  // an active erodent whose reach lies wholly above the highest group particle touches nothing:
+  // it flies on (integrated as before) but is not tested, so erodents that struck and left cost
+  // no contact tests, and the forces are exactly those of testing it
   std::vector<int> active;
+  in_reach = 0;
   for (int e = 0; e < nbody; ++e) {
     dyn[e].force = Vec3();
     dyn[e].torque = Vec3();
     dyn[e].contacts = 0;
-    if (dyn[e].active) active.push_back(e);
+    if (!dyn[e].active) continue;
+    const double centre_up = up == 1 ? bodies[e].x.y : bodies[e].x.z;
+    if (centre_up - reach[e] > top) continue;
+    active.push_back(e);
   }
+  in_reach = static_cast<int>(active.size());
   contact_energy = 0.0;
   if (active.empty()) return;
 
@@ -411,11 +426,6 @@ void FixErodent::compute_contacts()
     Vec3 x, v, w;
     double reach2;
   };
-  const bool two_d = domain->dimension == 2;
-  double rc_max = contact_radius;
-  if (contact_radius == 0.0)
-    for (int i = 0; i < atom->nlocal; i++) rc_max = std::max(rc_max, atom->radius[i]);
-  update_reach(rc_max);
   std::vector<Frame> frames(active.size());
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (size_t a = 0; a < active.size(); ++a) {
@@ -448,7 +458,6 @@ void FixErodent::compute_contacts()
   std::vector<double> sums(7 * active.size() + 3, 0.0);
   // tunnelling: per active erodent the deepest particle beyond the depth limit
   std::vector<erosim::ParticleFault> tunnel(active.size());
-  const int up = two_d ? 1 : 2;    // the target's outward normal: +y in 2D, +z in 3D
   double bottom = 1e300;
 
   for (int i = 0; i < nlocal; i++) {
@@ -571,6 +580,22 @@ void FixErodent::compute_contacts()
 }
 
 /* ----------------------------------------------------------------------
+   highest coordinate along `up` of the group's particles over all ranks (-1e300: none)
+------------------------------------------------------------------------- */
+
+double FixErodent::group_top(int up) const
+{
+  double local = -1e300;
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit) local = std::max(local, x[i][up]);
+  double top = -1e300;
+  MPI_Allreduce(&local, &top, 1, MPI_DOUBLE, MPI_MAX, world);
+  return top;
+}
+
+/* ----------------------------------------------------------------------
    an erodent whose centroid is below the lowest target particle has gone through the target
 ------------------------------------------------------------------------- */
 
@@ -601,7 +626,8 @@ double FixErodent::compute_scalar()
 
 /* ----------------------------------------------------------------------
    1 contact (penalty) energy, 2 friction work, 3 damping work, 4 erodent kinetic energy,
-   5 contacts, 6 active erodents, 7 erodents that have struck and left (has_left)
+   5 contacts, 6 active erodents, 7 erodents that have struck and left (has_left),
+   8 active erodents within reach of the target (tested for contact this step)
 ------------------------------------------------------------------------- */
 
 double FixErodent::compute_vector(int n)
@@ -614,6 +640,7 @@ double FixErodent::compute_vector(int n)
     for (size_t e = 0; e < bodies.size(); ++e) ke += compute_array(static_cast<int>(e), 16);
     return ke;
   }
+  if (n == 7) return in_reach;
   double count = 0.0;
   for (size_t e = 0; e < dyn.size(); ++e)
     count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : has_left(e);

@@ -59,6 +59,7 @@ class FixErodent : public Fix {
   std::vector<double> tunnel_limit;    // per erodent, set in init()
   std::vector<double> reach;           // per erodent: radius within which a particle can touch it
   double reach_rc;                     // the contact radius `reach` was computed for
+  int in_reach;                        // active erodents tested for contact this step
   double dtv, dtf;
 
   // energies: this step's penalty energy, accumulated dissipation by friction and damping
@@ -77,6 +78,7 @@ class FixErodent : public Fix {
   double target_modulus();
   void update_reach(double rc);
   void stop_if_tunnelling(const std::vector<int> &active, double target_bottom);
+  double group_top(int up) const;
 };
 
 }    // namespace LAMMPS_NS
