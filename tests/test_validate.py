@@ -187,3 +187,25 @@ def test_reanalyze_takes_kept_rows_through_this_analysis(tmp_path, monkeypatch):
     assert row2["depth_um"] == 200.0 and row2["reanalysed"] is False
     assert cli(["validate", "rhomboid", str(cases), "--reanalyze", "-o", str(tmp_path / "x.json"),
                 "--out", str(tmp_path / "runs")]) != 0
+
+
+def test_points_run_only_the_rows_named(tmp_path, monkeypatch, capsys):
+    """--points 2: only row 2 runs; row 1 (not kept from a report) is reported as not run, with
+    no numbers, and the MAPE is row 2's alone (|200/212 - 1|); an unknown point is refused
+    naming the points of the file."""
+    import erosim.cli.validate as validate
+
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    monkeypatch.setattr(validate, "_run_case", _run_point)
+    out = tmp_path / "two.json"
+    assert cli(["validate", "rhomboid", str(cases), "--points", "2", "-o", str(out), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 0
+    row1, row2 = json.loads(out.read_text())["rows"]
+    assert row1["depth_um"] is None and row1["error"] == "not run: not among --points" and row1["run_dir"] is None
+    assert row2["depth_um"] == 200.0
+    assert json.loads(out.read_text())["mape_percent"]["depth_um"] == pytest.approx(100 * (1 - 200 / 212))
+    assert "point 1: not run: not among --points" in capsys.readouterr().out
+    assert cli(["validate", "rhomboid", str(cases), "--points", "2,9", "-o", str(tmp_path / "x.json"),
+                "--out", str(tmp_path / "runs")]) != 0
+    assert "--points 2,9: 9 not in the case file (its points: 1, 2)" in capsys.readouterr().err

@@ -46,6 +46,9 @@ def add_parser(sub):
     p.add_argument("--resume", default=None, metavar="REPORT",
                    help="an earlier report of the same settings: its completed rows are kept, only the others "
                         "(failed, not run, or not in it) run; the new report names which rows came from it")
+    p.add_argument("--points", default=None, metavar="LIST",
+                   help="run only these points (comma-separated, e.g. 6,7,8); the other rows are kept from "
+                        "--resume where complete, else reported as not run")
     p.add_argument("--reanalyze", action="store_true",
                    help="with --resume: analyse the kept rows again from their run directories (where these "
                         "still exist) with this version's analysis, keeping their runs' CPU time")
@@ -183,7 +186,8 @@ def main(args) -> int:
             raise ValueError("--reanalyze: needs --resume REPORT with completed rows")
         kept = {point: reanalysed_row(row, next(c for c in cases if int(c["point"]) == point))
                 for point, row in kept.items()}
-    todo = [c for c in cases if int(c["point"]) not in kept]
+    selected = parse_points(args.points, cases) if getattr(args, "points", None) else None
+    todo = [c for c in cases if int(c["point"]) not in kept and (selected is None or int(c["point"]) in selected)]
     rows_run = {}
     if todo:
         root = new_run_dir(args.out, "validate-rhomboid")
@@ -200,13 +204,14 @@ def main(args) -> int:
                     rows_run[int(case["point"])] = fut.result()
                 except Exception as exc:      # one failed row must not lose the others: record it
                     rows_run[int(case["point"])] = failed_row(case, d, exc)
-    rows = [kept.get(int(c["point"])) or rows_run[int(c["point"])] for c in cases]
+    rows = [kept.get(int(c["point"])) or rows_run.get(int(c["point"]))
+            or failed_row(c, None, RuntimeError("not run: not among --points")) for c in cases]
     if kept:
         settings["resumed_from"] = str(args.resume)
     report = _report(cases, rows, settings)
     write_json_atomic(args.output, report)
     _print(report, args.output)
-    failed = [r for r in rows if r.get("error")]
+    failed = [r for r in rows if r.get("error") and r.get("run_dir") is not None]   # not run is no failure
     for r in failed:
         print(f"erosim validate: point {r['point']} failed ({r['error']}); see {r['run_dir']}", file=sys.stderr)
     return 1 if failed else 0
@@ -259,6 +264,20 @@ def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict]) -> 
     return kept
 
 
+def parse_points(text: str, cases: list[dict]) -> set[int]:
+    """The point numbers of --points, each one a point of the case file."""
+    known = sorted(int(c["point"]) for c in cases)
+    try:
+        points = {int(w) for w in text.split(",") if w.strip()}
+    except ValueError:
+        raise ValueError(f"--points {text}: give point numbers separated by commas, e.g. 6,7,8") from None
+    unknown = sorted(points - set(known))
+    if unknown or not points:
+        raise ValueError(f"--points {text}: {', '.join(map(str, unknown)) or 'none given'} not in the case file "
+                         f"(its points: {', '.join(map(str, known))})")
+    return points
+
+
 def reanalysed_row(row: dict, case: dict) -> dict:
     """A kept row analysed again from its run directory (the analysis may have changed since);
     taken as it is, marked ``reanalysed: false``, where the directory or its final dump is gone."""
@@ -279,7 +298,7 @@ def failed_row(case: dict, run_dir: Path, exc: Exception) -> dict:
     """The report row of a case whose run or analysis failed: its error and run directory, every
     quantity None (so MAPE and counts skip it)."""
     return {"point": int(case["point"]), **{k: None for k in ROW_KEYS}, "error": str(exc) or type(exc).__name__,
-            "run_dir": str(run_dir)}
+            "run_dir": None if run_dir is None else str(run_dir)}
 
 
 def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
@@ -329,7 +348,7 @@ def _print(report: dict, output) -> None:
     rows, errors = report["rows"], report["mape_percent"]
     for r in rows:
         if r.get("error"):
-            print(f"point {r['point']}: failed ({r['error']})")
+            print(f"point {r['point']}: " + (f"failed ({r['error']})" if r.get("run_dir") else r["error"]))
             continue
         print(f"point {r['point']}: depth {r['depth_um']:.0f} um (measured {r['measured_depth_um']}), lip "
               f"{r['lip_um'] if r['lip_um'] is None else round(r['lip_um'])} um (measured {r['measured_lip_um']}), "
