@@ -47,6 +47,18 @@ def load_spec(run_dir: Path) -> IsolatedImpact:
     return IsolatedImpact(**data)
 
 
+def _cut_chip(initial: np.ndarray, final: np.ndarray, removed: np.ndarray, traj: np.ndarray, spec) -> bool:
+    """Whether the removed particles were cut off ahead of the particle (erosim.analysis.cutting),
+    with their positions before the impact."""
+    from ..analysis.cutting import chip_cut
+
+    if not removed.any():
+        return False
+    where = {int(i): k for k, i in enumerate(initial[:, 0].astype(int))}
+    before = initial[[where[int(i)] for i in final[removed, 0]], 2:5]
+    return chip_cut(before, traj, np.vstack(spec.lab_vertices_m()), spec.spacing_m)
+
+
 def analyze(run_dir: Path) -> dict:
     """Crater (depth, volume, pile-up), removal, rebound and tumbling; writes summary.json and results.h5."""
     run_dir = Path(run_dir)
@@ -91,7 +103,7 @@ def analyze(run_dir: Path) -> dict:
         "erosion_ratio": mass_target * int(removed.sum()) / spec.mass_kg(),
         "fragments": int(labels.max() + 1) if removed.any() else 0,
         "failed_particles": int((final[:, 10] >= 1.0).sum()),
-        "mechanism": "chip separation" if removed.any() else "pile-up",
+        "mechanism": "chip separation" if _cut_chip(initial, final, removed, traj, spec) else "pile-up",
         "particles": int(len(final)),
         "spacing_um": 1e6 * dx,
         "target_size_um": [1e6 * s for s in spec.target_size()],
