@@ -167,6 +167,11 @@ def main(args) -> int:
     cases = apply_materials(read_cases(args.cases), getattr(args, "materials", None),
                             getattr(args, "target_material", None))
     if getattr(args, "fidelity", "sph") == "rigid-plastic":
+        given = [o for o, a in (("--resume", "resume"), ("--points", "points"), ("--reanalyze", "reanalyze"))
+                 if getattr(args, a, None)]
+        if given:
+            raise ValueError(f"{', '.join(given)}: for the SPH rungs only; the rigid-plastic rung runs every row "
+                             "in about a second")
         return _main_rigid_plastic(args, cases)
     eps = getattr(args, "artificial_stress", 0.0)
     if not 0.0 <= eps <= 1.0:
