@@ -209,3 +209,42 @@ def test_points_run_only_the_rows_named(tmp_path, monkeypatch, capsys):
     assert cli(["validate", "rhomboid", str(cases), "--points", "2,9", "-o", str(tmp_path / "x.json"),
                 "--out", str(tmp_path / "runs")]) != 0
     assert "--points 2,9: 9 not in the case file (its points: 1, 2)" in capsys.readouterr().err
+
+
+def _run_copying_the_report(run_dir, case, *args):
+    """Stands in for a run; row 2's copies the report on disk (tmp/report.json, run_dir being
+    tmp/runs/<validation>/point-002) to tmp/mid_run.json once row 1's is in it."""
+    import time
+
+    tmp = Path(run_dir).parents[2]
+    if int(case["point"]) == 2:
+        for _ in range(200):
+            if (tmp / "report.json").is_file():
+                break
+            time.sleep(0.05)
+        (tmp / "mid_run.json").write_text((tmp / "report.json").read_text())
+    return _run_point(run_dir, case)
+
+
+def test_the_report_is_written_after_every_row_so_a_kill_keeps_the_finished_ones(tmp_path, monkeypatch):
+    """While row 2 runs, the report on disk already holds row 1's numbers and row 2 as not run
+    (the stand-in for row 2's run copies it, as a kill at that moment would leave it); --resume
+    of that copy runs row 2 alone and keeps row 1."""
+    import erosim.cli.validate as validate
+
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    out = tmp_path / "report.json"
+    mid_run = tmp_path / "mid_run.json"
+
+    monkeypatch.setattr(validate, "_run_case", _run_copying_the_report)
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(out), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 0
+    row1, row2 = json.loads(mid_run.read_text())["rows"]
+    assert row1["depth_um"] == 200.0 and row2["depth_um"] is None and row2["error"].startswith("not run")
+    monkeypatch.setattr(validate, "_run_case", _run_point)
+    done = tmp_path / "done.json"
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(mid_run), "-o", str(done),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    rows = json.loads(done.read_text())["rows"]
+    assert rows[0]["versions"] is not None and "versions" not in rows[1] and rows[1]["depth_um"] == 200.0

@@ -162,7 +162,7 @@ def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0
 
 
 def main(args) -> int:
-    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import ProcessPoolExecutor, as_completed
 
     cases = apply_materials(read_cases(args.cases), getattr(args, "materials", None),
                             getattr(args, "target_material", None))
@@ -193,30 +193,43 @@ def main(args) -> int:
                 for point, row in kept.items()}
     selected = parse_points(args.points, cases) if getattr(args, "points", None) else None
     todo = [c for c in cases if int(c["point"]) not in kept and (selected is None or int(c["point"]) in selected)]
-    rows_run = {}
+    if kept:
+        settings["resumed_from"] = str(args.resume)
+
+    def assemble(pending: str) -> dict:
+        rows = [kept.get(int(c["point"])) or rows_run.get(int(c["point"]))
+                or failed_row(c, None, RuntimeError(pending if int(c["point"]) in to_run else
+                                                    "not run: not among --points")) for c in cases]
+        return _report(cases, rows, settings)
+
+    rows_run: dict[int, dict] = {}
+    to_run = {int(c["point"]) for c in todo}
     if todo:
         root = new_run_dir(args.out, "validate-rhomboid")
-        dirs = []
+        dirs = {}
         for case in todo:
             d = root / f"point-{int(case['point']):03d}"
             d.mkdir()
-            dirs.append(d)
+            dirs[int(case["point"])] = d
         with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-            futures = [pool.submit(_run_case, str(d), c, args.spacing_um, args.np, args.dimension, args.slice_layers,
-                                   args.rate_model, eps) for d, c in zip(dirs, todo)]
-            for fut, case, d in zip(futures, todo, dirs):
+            futures = {pool.submit(_run_case, str(dirs[int(c["point"])]), c, args.spacing_um, args.np, args.dimension,
+                                   args.slice_layers, args.rate_model, eps): c for c in todo}
+            for fut in as_completed(futures):
+                case = futures[fut]
+                point = int(case["point"])
                 try:
-                    rows_run[int(case["point"])] = fut.result()
+                    rows_run[point] = fut.result()
                 except Exception as exc:      # one failed row must not lose the others: record it
-                    rows_run[int(case["point"])] = failed_row(case, d, exc)
-    rows = [kept.get(int(c["point"])) or rows_run.get(int(c["point"]))
-            or failed_row(c, None, RuntimeError("not run: not among --points")) for c in cases]
-    if kept:
-        settings["resumed_from"] = str(args.resume)
-    report = _report(cases, rows, settings)
+                    rows_run[point] = failed_row(case, dirs[point], exc)
+                # the report so far after every row: a killed validation keeps its finished rows
+                # (erosim validate ... --resume REPORT runs the rest)
+                write_json_atomic(args.output, assemble("not run: still running when this report was written"))
+                print(f"point {point} finished ({len(rows_run)} of {len(todo)}); report so far {args.output}",
+                      flush=True)
+    report = assemble("not run")
     write_json_atomic(args.output, report)
     _print(report, args.output)
-    failed = [r for r in rows if r.get("error") and r.get("run_dir") is not None]   # not run is no failure
+    failed = [r for r in report["rows"] if r.get("error") and r.get("run_dir") is not None]   # not run: no failure
     for r in failed:
         print(f"erosim validate: point {r['point']} failed ({r['error']}); see {r['run_dir']}", file=sys.stderr)
     return 1 if failed else 0
