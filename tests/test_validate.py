@@ -209,6 +209,14 @@ def test_points_run_only_the_rows_named(tmp_path, monkeypatch, capsys):
     assert cli(["validate", "rhomboid", str(cases), "--points", "2,9", "-o", str(tmp_path / "x.json"),
                 "--out", str(tmp_path / "runs")]) != 0
     assert "--points 2,9: 9 not in the case file (its points: 1, 2)" in capsys.readouterr().err
+    # with --resume, a point named runs again and the other rows are kept
+    again = tmp_path / "again.json"
+    monkeypatch.setattr(validate, "_run_case", _run_or_fail)       # row 1 now gives 120 um
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(out), "--points", "1", "-o", str(again),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    row1, row2 = json.loads(again.read_text())["rows"]
+    assert row1["depth_um"] == 120.0 and "versions" not in row1
+    assert row2["depth_um"] == 200.0 and row2["versions"] is not None
 
 
 def _run_copying_the_report(run_dir, case, *args):

@@ -47,8 +47,8 @@ def add_parser(sub):
                    help="an earlier report of the same settings: its completed rows are kept, only the others "
                         "(failed, not run, or not in it) run; the new report names which rows came from it")
     p.add_argument("--points", default=None, metavar="LIST",
-                   help="run only these points (comma-separated, e.g. 6,7,8); the other rows are kept from "
-                        "--resume where complete, else reported as not run")
+                   help="run these points (comma-separated, e.g. 6,7,8), also where --resume has them; the other "
+                        "rows are kept from --resume where complete, else reported as not run")
     p.add_argument("--reanalyze", action="store_true",
                    help="with --resume: analyse the kept rows again from their run directories (where these "
                         "still exist) with this version's analysis, keeping their runs' CPU time")
@@ -192,12 +192,13 @@ def main(args) -> int:
         kept = {point: reanalysed_row(row, next(c for c in cases if int(c["point"]) == point))
                 for point, row in kept.items()}
     selected = parse_points(args.points, cases) if getattr(args, "points", None) else None
-    todo = [c for c in cases if int(c["point"]) not in kept and (selected is None or int(c["point"]) in selected)]
+    # --points names the rows to run (a kept row among them runs again); without it, every row not kept
+    todo = [c for c in cases if (int(c["point"]) in selected if selected is not None else int(c["point"]) not in kept)]
     if kept:
         settings["resumed_from"] = str(args.resume)
 
     def assemble(pending: str) -> dict:
-        rows = [kept.get(int(c["point"])) or rows_run.get(int(c["point"]))
+        rows = [rows_run.get(int(c["point"])) or kept.get(int(c["point"]))
                 or failed_row(c, None, RuntimeError(pending if int(c["point"]) in to_run else
                                                     "not run: not among --points")) for c in cases]
         return _report(cases, rows, settings)
