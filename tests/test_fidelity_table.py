@@ -118,3 +118,19 @@ def test_the_validation_report_of_one_rung_has_its_rows_and_errors(tmp_path, cas
     text = out.read_text()
     assert "| 6 | 45 | 76 | 14 | 200 | 150 | -25.0 | 260 | 30.0 | 200 | 100 | -50.0 | 100 | -50.0 |" in text
     assert "Mechanism right in 3 of 3 rows." in text and out.with_suffix(".png").stat().st_size > 1000
+
+
+def test_the_validation_report_compares_with_the_reference_on_the_rows_run(tmp_path, cases):
+    """Row 6 not run: the reference model's depth MAPE is over rows 1 and 8 alone (+10 % and
+    +50 %: 30 %, not the 23.3 % of all three with row 6's +30 %), and the mechanism count says
+    2 of 2 rows with one not run."""
+    report = json.loads(json.dumps(SPH))
+    report["rows"][1] = {"point": 6, "depth_um": None, "lip_um": None, "error": "not run", "measured_depth_um": 200.0,
+                         "measured_lip_um": 200.0, "measured_mechanism": "pile-up"}
+    rep = tmp_path / "partial.json"
+    rep.write_text(json.dumps(report))
+    out = tmp_path / "partial.md"
+    assert cli(["report", "validation", str(rep), "--cases", str(cases), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "| crater depth (um) | 30.0 | 30.0 |" in text
+    assert "Mechanism right in 2 of 2 rows (1 not run or failed: the means are over the rows run)." in text

@@ -101,16 +101,19 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
             meas = r.get(f"measured_{q}")
             e_ours, e_ref = percent_error(r.get(q), meas), percent_error(ref.get(q), meas)
             errs[q]["ours"].append(e_ours)
-            errs[q]["ref"].append(e_ref)
+            # the reference model over the rows this report ran, so the two means share their rows
+            errs[q]["ref"].append(None if r.get("error") else e_ref)
             cells += [fmt(meas), fmt(r.get(q)), fmt(e_ours, 1), fmt(ref.get(q)), fmt(e_ref, 1)]
-        right += int(r.get("measured_mechanism") == r.get("mechanism"))
+        right += int(not r.get("error") and r.get("measured_mechanism") == r.get("mechanism"))
         cells += [r.get("measured_mechanism") or "-", r.get("mechanism") or "-", r.get("tumbling") or "-",
                   fmt(r.get("cpu_s"))]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "| mean absolute error (%) | erosim | reference model |", "| --- | --- | --- |"]
     for q, label in QUANTITIES:
         lines.append(f"| {label} | {fmt(mape(errs[q]['ours']), 1)} | {fmt(mape(errs[q]['ref']), 1)} |")
-    lines += ["", f"Mechanism right in {right} of {len(rows)} rows.  Total CPU time "
+    ran = [r for r in rows if not r.get("error")]
+    missing = f" ({len(rows) - len(ran)} not run or failed: the means are over the rows run)" if len(ran) < len(rows) else ""
+    lines += ["", f"Mechanism right in {right} of {len(ran)} rows{missing}.  Total CPU time "
               f"{fmt(sum(r.get('cpu_s') or 0.0 for r in rows))} s.", "",
               f"![predicted against measured]({plot.name})", ""]
     if report.get("notes"):
