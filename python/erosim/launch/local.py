@@ -8,6 +8,7 @@ passed with ``-var`` are checked so that no text can turn into LAMMPS script cod
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -116,3 +117,38 @@ def run_lammps(
     if check and not result.ok:
         raise RuntimeError(f"LAMMPS failed ({' '.join(argv)}):\n{result.error_message() or proc.stderr[-2000:]}")
     return result
+
+
+def stopping_signal(returncode: int) -> str | None:
+    """The name of the signal that stopped a LAMMPS run, from its exit status, or None.
+
+    -N: the process itself was killed by signal N; 256 - N: the wheel's ``lmp`` launcher, whose
+    LAMMPS binary was killed, passes the child's -N to ``sys.exit``; 128 + N: a shell or
+    ``mpiexec`` reporting a killed child.  The ranges do not overlap for N < 32."""
+    if -32 < returncode < 0:
+        number = -returncode
+    elif 225 <= returncode <= 255:
+        number = 256 - returncode
+    elif 129 <= returncode <= 159:
+        number = returncode - 128
+    else:
+        return None
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return f"signal {number}"
+
+
+def failure_message(run_dir: Path, returncode: int, output: str) -> str:
+    """Why a LAMMPS run failed: its ERROR lines; else the signal that stopped it (killed from
+    outside: a job's time or memory limit, or by hand); else the end of its output."""
+    errors = [ln for ln in output.splitlines() if "ERROR" in ln]
+    if errors:
+        return f"LAMMPS failed in {run_dir}: " + "\n".join(errors)
+    name = stopping_signal(returncode)
+    if name is not None:
+        last = " | ".join(ln.strip() for ln in output.strip().splitlines()[-3:])
+        return (f"LAMMPS in {run_dir} was stopped by {name} (exit status {returncode}), from outside the run: "
+                f"a job's time or memory limit, or by hand; erosim run --resume {run_dir} runs it again "
+                f"(its output ended: {last})")
+    return f"LAMMPS failed in {run_dir} (exit status {returncode}): " + output[-2000:]

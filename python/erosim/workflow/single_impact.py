@@ -21,7 +21,7 @@ from ..analysis.surface import bridge_slits, crater_metrics_2d, far_field_level,
 from ..analysis.tumbling import tumbling
 from ..atomic import atomic_path
 from ..inputs.render import render_to
-from ..launch.local import build_argv, child_environment
+from ..launch.local import build_argv, child_environment, failure_message
 from ..spec.rhomboid import RhomboidImpact
 from .rundir import versions, write_json_atomic
 
@@ -57,8 +57,7 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
             bar.close()
     if proc.returncode != 0:
         text = (run_dir / "lammps.out").read_text(errors="replace")
-        errors = [ln for ln in text.splitlines() if "ERROR" in ln]
-        raise RuntimeError(f"LAMMPS failed in {run_dir}: " + ("\n".join(errors) or text[-2000:]))
+        raise RuntimeError(failure_message(run_dir, proc.returncode, text))
     wall = time.perf_counter() - start
     cpu = _children_cpu_seconds() - cpu_before
     # written only after LAMMPS exited cleanly: every output it wrote is complete and flushed
