@@ -402,12 +402,12 @@ void FixErodent::compute_contacts()
   if (contact_radius == 0.0)
     for (int i = 0; i < atom->nlocal; i++) rc_max = std::max(rc_max, atom->radius[i]);
   update_reach(rc_max);
-  const double top = group_top(up);
+  double bottom, top;    // of the group along `up`, over all ranks
+  group_extent(up, bottom, top);
   // an active erodent whose reach lies wholly above the highest group particle touches nothing:
   // it flies on (integrated as before) but is not tested, so erodents that struck and left cost
   // no contact tests, and the forces are exactly those of testing it
   std::vector<int> active;
-  in_reach = 0;
   for (int e = 0; e < nbody; ++e) {
     dyn[e].force = Vec3();
     dyn[e].torque = Vec3();
@@ -458,11 +458,9 @@ void FixErodent::compute_contacts()
   std::vector<double> sums(7 * active.size() + 3, 0.0);
   // tunnelling: per active erodent the deepest particle beyond the depth limit
   std::vector<erosim::ParticleFault> tunnel(active.size());
-  double bottom = 1e300;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    bottom = std::min(bottom, x[i][up]);
     const Vec3 xi = {x[i][0], x[i][1], x[i][2]};
     if (xi.x < lo[0] || xi.x > hi[0] || xi.y < lo[1] || xi.y > hi[1] || xi.z < lo[2] || xi.z > hi[2]) continue;
     const double rc = contact_radius > 0.0 ? contact_radius : atom->radius[i];
@@ -580,29 +578,33 @@ void FixErodent::compute_contacts()
 }
 
 /* ----------------------------------------------------------------------
-   highest coordinate along `up` of the group's particles over all ranks (-1e300: none)
+   lowest and highest coordinate along `up` of the group's particles over all ranks, in one
+   pass and one reduction (1e300 and -1e300: no particles)
 ------------------------------------------------------------------------- */
 
-double FixErodent::group_top(int up) const
+void FixErodent::group_extent(int up, double &bottom, double &top) const
 {
-  double local = -1e300;
+  double local[2] = {-1e300, -1e300};    // -bottom, top: both reduced with MPI_MAX
   double **x = atom->x;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++)
-    if (mask[i] & groupbit) local = std::max(local, x[i][up]);
-  double top = -1e300;
-  MPI_Allreduce(&local, &top, 1, MPI_DOUBLE, MPI_MAX, world);
-  return top;
+    if (mask[i] & groupbit) {
+      local[0] = std::max(local[0], -x[i][up]);
+      local[1] = std::max(local[1], x[i][up]);
+    }
+  double global[2];
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, world);
+  bottom = -global[0];
+  top = global[1];
 }
 
 /* ----------------------------------------------------------------------
-   an erodent whose centroid is below the lowest target particle has gone through the target
+   an erodent whose centroid is below the lowest target particle (bottom, over all ranks) has
+   gone through the target
 ------------------------------------------------------------------------- */
 
-void FixErodent::stop_if_tunnelling(const std::vector<int> &active, double target_bottom)
+void FixErodent::stop_if_tunnelling(const std::vector<int> &active, double bottom)
 {
-  double bottom = 1e300;
-  MPI_Allreduce(&target_bottom, &bottom, 1, MPI_DOUBLE, MPI_MIN, world);
   if (bottom >= 1e300) return;    // no target particles
   const int up = domain->dimension == 2 ? 1 : 2;
   for (int e : active) {

@@ -77,8 +77,8 @@ class FixErodent : public Fix {
   void write_vtk();
   double target_modulus();
   void update_reach(double rc);
-  void stop_if_tunnelling(const std::vector<int> &active, double target_bottom);
-  double group_top(int up) const;
+  void stop_if_tunnelling(const std::vector<int> &active, double bottom);
+  void group_extent(int up, double &bottom, double &top) const;
 };
 
 }    // namespace LAMMPS_NS
