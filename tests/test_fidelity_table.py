@@ -108,14 +108,19 @@ def test_reports_that_are_not_validate_reports_are_named(tmp_path, cases, capsys
     assert not (tmp_path / "x.md").exists() and not (tmp_path / "y.md").exists()
 
 
+def _validation_markdown(tmp_path, cases, report, name):
+    """`erosim report validation` of a report: the Markdown's text and its path."""
+    rep = tmp_path / f"{name}.json"
+    rep.write_text(json.dumps(report))
+    out = tmp_path / f"{name}.md"
+    assert cli(["report", "validation", str(rep), "--cases", str(cases), "-o", str(out)]) == 0
+    return out.read_text(), out
+
+
 def test_the_validation_report_of_one_rung_has_its_rows_and_errors(tmp_path, cases):
     """erosim report validation (same helpers): row 6 of the SPH rung, 150 um against 200 (-25 %),
     the reference model's 260 (+30 %)."""
-    rep = tmp_path / "sph.json"
-    rep.write_text(json.dumps(SPH))
-    out = tmp_path / "validation.md"
-    assert cli(["report", "validation", str(rep), "--cases", str(cases), "-o", str(out)]) == 0
-    text = out.read_text()
+    text, out = _validation_markdown(tmp_path, cases, SPH, "sph")
     assert "| 6 | 45 | 76 | 14 | 200 | 150 | -25.0 | 260 | 30.0 | 200 | 100 | -50.0 | 100 | -50.0 |" in text
     assert "Mechanism right in 3 of 3 rows." in text and out.with_suffix(".png").stat().st_size > 1000
 
@@ -127,10 +132,6 @@ def test_the_validation_report_compares_with_the_reference_on_the_rows_run(tmp_p
     report = json.loads(json.dumps(SPH))
     report["rows"][1] = {"point": 6, "depth_um": None, "lip_um": None, "error": "not run", "measured_depth_um": 200.0,
                          "measured_lip_um": 200.0, "measured_mechanism": "pile-up"}
-    rep = tmp_path / "partial.json"
-    rep.write_text(json.dumps(report))
-    out = tmp_path / "partial.md"
-    assert cli(["report", "validation", str(rep), "--cases", str(cases), "-o", str(out)]) == 0
-    text = out.read_text()
+    text, _ = _validation_markdown(tmp_path, cases, report, "partial")
     assert "| crater depth (um) | 30.0 | 30.0 |" in text
     assert "Mechanism right in 2 of 2 rows (1 not run or failed: the means are over the rows run)." in text

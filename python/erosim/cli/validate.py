@@ -196,15 +196,16 @@ def main(args) -> int:
     todo = [c for c in cases if (int(c["point"]) in selected if selected is not None else int(c["point"]) not in kept)]
     if kept:
         settings["resumed_from"] = str(args.resume)
+    rows_run: dict[int, dict] = {}
+    to_run = {int(c["point"]) for c in todo}
 
     def assemble(pending: str) -> dict:
+        """The report of the rows run so far and the kept ones; `pending` names a row still to run."""
         rows = [rows_run.get(int(c["point"])) or kept.get(int(c["point"]))
                 or failed_row(c, None, RuntimeError(pending if int(c["point"]) in to_run else
                                                     "not run: not among --points")) for c in cases]
         return _report(cases, rows, settings)
 
-    rows_run: dict[int, dict] = {}
-    to_run = {int(c["point"]) for c in todo}
     if todo:
         root = new_run_dir(args.out, "validate-rhomboid")
         dirs = {}

@@ -89,10 +89,10 @@ class RunResult:
 
     def error_message(self) -> str:
         """The LAMMPS ERROR line(s), from the output or the log."""
-        lines = [ln for ln in (self.stdout + self.stderr).splitlines() if "ERROR" in ln]
+        lines = error_lines(self.stdout + self.stderr)
         log = self.workdir / "log.lammps"
         if not lines and log.exists():
-            lines = [ln for ln in log.read_text(errors="replace").splitlines() if "ERROR" in ln]
+            lines = error_lines(log.read_text(errors="replace"))
         return "\n".join(lines)
 
 
@@ -119,6 +119,11 @@ def run_lammps(
     return result
 
 
+def error_lines(output: str) -> list[str]:
+    """The ERROR lines of a LAMMPS (or LIGGGHTS) output."""
+    return [ln for ln in output.splitlines() if "ERROR" in ln]
+
+
 def stopping_signal(returncode: int) -> str | None:
     """The name of the signal that stopped a LAMMPS run, from its exit status, or None.
 
@@ -142,7 +147,7 @@ def stopping_signal(returncode: int) -> str | None:
 def failure_message(run_dir: Path, returncode: int, output: str) -> str:
     """Why a LAMMPS run failed: its ERROR lines; else the signal that stopped it (killed from
     outside: a job's time or memory limit, or by hand); else the end of its output."""
-    errors = [ln for ln in output.splitlines() if "ERROR" in ln]
+    errors = error_lines(output)
     if errors:
         return f"LAMMPS failed in {run_dir}: " + "\n".join(errors)
     name = stopping_signal(returncode)

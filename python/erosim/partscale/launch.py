@@ -11,6 +11,8 @@ import subprocess
 import time
 from pathlib import Path
 
+from ..launch.local import error_lines
+
 LIGGGHTS = "liggghts"
 
 
@@ -51,7 +53,7 @@ def run_liggghts(run_dir: str | Path, input_file: str = "in.liggghts", nprocs: i
     wall = time.perf_counter() - start
     if proc.returncode != 0:
         text = (run_dir / "liggghts.out").read_text(errors="replace")
-        errors = [ln for ln in text.splitlines() if "ERROR" in ln]
+        errors = error_lines(text)
         raise RuntimeError(f"LIGGGHTS failed in {run_dir} (exit {proc.returncode}): "
                            + ("\n".join(errors) or text[-2000:]))
     return wall
