@@ -90,8 +90,8 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
                                       ("dimension", "spacing_um", "rate_model", "thermal_softening", "damage",
                                        "friction", "fidelity") if k in settings) + ".", "",
              "| point | v (m/s) | alpha | theta | depth meas. | depth erosim | err % | depth ref. | err % "
-             "| lip meas. | lip erosim | err % | lip ref. | err % | mechanism meas. | mechanism erosim | tumbling | CPU s |",
-             "| " + " | ".join(["---"] * 18) + " |"]
+             "| lip meas. | lip erosim | err % | lip ref. | err % | mechanism meas. | mechanism erosim | f_ab | tumbling | CPU s |",
+             "| " + " | ".join(["---"] * 19) + " |"]
     errs = {q: {"ours": [], "ref": []} for q, _ in QUANTITIES}
     right = 0
     for r in rows:
@@ -105,8 +105,8 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
             errs[q]["ref"].append(None if r.get("error") else e_ref)
             cells += [fmt(meas), fmt(r.get(q)), fmt(e_ours, 1), fmt(ref.get(q)), fmt(e_ref, 1)]
         right += int(not r.get("error") and r.get("measured_mechanism") == r.get("mechanism"))
-        cells += [r.get("measured_mechanism") or "-", r.get("mechanism") or "-", r.get("tumbling") or "-",
-                  fmt(r.get("cpu_s"))]
+        cells += [r.get("measured_mechanism") or "-", r.get("mechanism") or "-", fmt(r.get("cutting_fraction"), 2),
+                  r.get("tumbling") or "-", fmt(r.get("cpu_s"))]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "| mean absolute error (%) | erosim | reference model |", "| --- | --- | --- |"]
     for q, label in QUANTITIES:
@@ -115,6 +115,8 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
     missing = f" ({len(rows) - len(ran)} not run or failed: the means are over the rows run)" if len(ran) < len(rows) else ""
     lines += ["", f"Mechanism right in {right} of {len(ran)} rows{missing}.  Total CPU time "
               f"{fmt(sum(r.get('cpu_s') or 0.0 for r in rows))} s.", "",
+              "f_ab: the crater's degree of micro-cutting, chip mass over crater mass; a crater that lost "
+              "chips is a chip-separation one from 0.5 (docs/analysis.md).", "",
               f"![predicted against measured]({plot.name})", ""]
     if report.get("notes"):
         lines += ["## Notes", "", *report["notes"], ""]

@@ -155,6 +155,7 @@ def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0
             "tumbling": s["tumbling"], "primary_spin_change_rad_per_s": s["primary_spin_change_rad_per_s"],
             "rotation_during_impact_deg": s["rotation_during_impact_deg"], "rebound_tumbling": s["rebound_tumbling"],
             "mechanism": s["mechanism"], "removed_particles": s["removed_particles"],
+            "removed_mass_mg": s["removed_mass_mg"], "cutting_fraction": s["cutting_fraction"],
             # the CPU the LAMMPS ranks used (wall x ranks only where a run predates that record), plus
             # this process's analysis: wall time would charge a shared machine's waiting to the rung
             "cpu_s": (single_impact.cpu_seconds(run_dir) or wall * nprocs) + (time.process_time() - t0),
@@ -240,7 +241,7 @@ def main(args) -> int:
 # what a row of the report carries; a failed row has each of them None
 ROW_KEYS = ("depth_um", "lip_um", "crater_area_um2", "crater_volume_mm3", "rebound_speed_mps", "rebound_angle_deg",
             "tumbling", "primary_spin_change_rad_per_s", "rotation_during_impact_deg", "rebound_tumbling",
-            "mechanism", "removed_particles", "cpu_s", "wall_s", "particles")
+            "mechanism", "removed_particles", "removed_mass_mg", "cutting_fraction", "cpu_s", "wall_s", "particles")
 
 
 # settings that must agree for a row of an earlier report to be kept (versions may differ: the

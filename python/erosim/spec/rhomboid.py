@@ -57,6 +57,12 @@ class RhomboidImpact(TargetPhysics):
 
         return target_material(self.target_material, material_file(self.target_material, self.materials_file))
 
+    def represented_particle_mass_kg(self) -> float:
+        """Target mass one SPH particle stands for across the rhomboid's thickness: a 2D particle
+        is a column dx x dx x thickness; a 3D slice shares that column among its layers."""
+        layers = self.slice_layers if self.dimension == 3 else 1
+        return self.material().density * self.spacing_m ** 2 * self.thickness_m / layers
+
     def crater_scale(self) -> float:
         """Length scale of the crater from the kinetic energy: the energy a dynamic hardness of
         three times the static flow stress (Tabor) would absorb in a crater of area l^2 (2D,

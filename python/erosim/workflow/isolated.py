@@ -16,6 +16,7 @@ import numpy as np
 from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import max_drift_percent
 from ..analysis.lammps_output import read_ave_time
+from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
 from ..analysis.surface import height_map, isolated_crater_metrics_3d
@@ -81,7 +82,8 @@ def analyze(run_dir: Path) -> dict:
     turn = tumbling(traj[:, 1], -traj[:, 10], np.linalg.norm(traj[:, 16:19], axis=1), v_in[0], spec.speed_mps,
                     0.5 * size)
     rebound = float(np.linalg.norm(v_out))
-    mass_target = target_material(spec.target_material).density * dx ** 3
+    density = target_material(spec.target_material).density
+    mass_target = density * dx ** 3
     summary = {
         "particle_id": spec.particle_id,
         "depth_um": 1e6 * m["depth"],
@@ -103,11 +105,13 @@ def analyze(run_dir: Path) -> dict:
         "erosion_ratio": mass_target * int(removed.sum()) / spec.mass_kg(),
         "fragments": int(labels.max() + 1) if removed.any() else 0,
         "failed_particles": int((final[:, 10] >= 1.0).sum()),
-        "mechanism": "chip separation" if _cut_chip(initial, final, removed, traj, spec) else "pile-up",
         "particles": int(len(final)),
         "spacing_um": 1e6 * dx,
         "target_size_um": [1e6 * s for s in spec.target_size()],
     }
+    chip = summary["removed_mass_kg"] if _cut_chip(initial, final, removed, traj, spec) else 0.0
+    summary["cutting_fraction"] = cutting_fraction(chip, density * m["crater_volume"])
+    summary["mechanism"] = crater_mechanism("chip separation" if chip else "pile-up", summary["cutting_fraction"])
     energy = read_ave_time(run_dir / "energy.txt") if (run_dir / "energy.txt").is_file() else {}
     if energy:
         summary["energy_drift_percent"] = max_drift_percent(energy["v_etot"])

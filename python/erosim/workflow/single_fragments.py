@@ -29,7 +29,7 @@ def single_impact_fragments(run_dir: Path, spec) -> dict:
     trajectories = read_trajectories(trajectory_files(run_dir))
     t_end = float(max(rows[-1, COL["time"]] for rows in trajectories.values()))
     stage = Stage(1, ids, initial.stack("x", "y"), final.stack("x", "y"), final["d_sph_D"], (1,), 0.0, t_end)
-    mass = spec.material().density * dx * dx * spec.thickness_m
+    mass = spec.represented_particle_mass_kg()
     anchors = held_base_ids(ids, initial["y"], dx)
     fragments = attribute([stage], trajectories, run_erodent_shapes(run_dir), anchors, dx,
                           float(initial["y"].max() + 0.5 * dx), mass)

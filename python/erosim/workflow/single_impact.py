@@ -15,6 +15,7 @@ import numpy as np
 from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import max_drift_percent
 from ..analysis.lammps_output import read_ave_time
+from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
 from ..analysis.surface import bridge_slits, crater_metrics_2d, far_field_level, surface_profile
@@ -154,22 +155,15 @@ def analyze(run_dir: Path) -> dict:
     if energy:
         summary["energy_drift_percent"] = max_drift_percent(energy["v_etot"])
     summary.update(_removal_by_mechanism(run_dir, spec))
-    summary["mechanism"] = crater_mechanism(summary["removal_mechanism"])
+    crater_mass = spec.material().density * m["crater_area"] * spec.thickness_m
+    summary["cutting_fraction"] = cutting_fraction(1e-6 * summary["removed_chip_mg"], crater_mass)
+    summary["mechanism"] = crater_mechanism(summary["removal_mechanism"], summary["cutting_fraction"])
     write_results(run_dir / "results.h5", "rhomboid_2d", summary, (centres, profile), surface, traj, energy)
     _plot(run_dir, centres, profile, surface, final, traj, spec, summary)
     _plot_energy(run_dir)
     # last: a summary.json means the whole analysis is done (erosim run --resume relies on it)
     write_json_atomic(run_dir / "summary.json", summary)
     return summary
-
-
-def crater_mechanism(removal_mechanism: str) -> str:
-    """The crater's mechanism from what removed the most mass (erosim.analysis.attribution):
-    a chip cut off ahead of the particle is chip separation, material pried out over a leading
-    edge that tunnelled below the surface is tunnelling (physics.md, 1); a crater that lost no
-    material, or only lip-crest debris or spall (no cutting direction at normal incidence), is
-    pile-up, its removal reported beside it as removal_mechanism and removed_*_mg."""
-    return {"chip separation": "chip separation", "tunnelling pry-out": "tunnelling"}.get(removal_mechanism, "pile-up")
 
 
 def _removal_by_mechanism(run_dir, spec):
