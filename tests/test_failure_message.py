@@ -28,3 +28,16 @@ def test_error_lines_come_first_and_other_failures_quote_the_end_of_the_output()
     assert failure_message(Path("d"), 1, OUTPUT + "ERROR: Lost atoms (src/thermo.cpp:488)\n") == \
         "LAMMPS failed in d: ERROR: Lost atoms (src/thermo.cpp:488)"
     assert failure_message(Path("d"), 3, OUTPUT).endswith("   500 5.5e-07\n")
+
+
+def test_run_lammps_names_the_signal_of_a_run_killed_from_outside(tmp_path):
+    """A LAMMPS run that kills itself mid-run (its input's shell command sends SIGKILL to its
+    own process) fails with the signal named, not with an empty message."""
+    from erosim.launch.local import run_lammps
+
+    script = tmp_path / "in.kill"
+    script.write_text("units si\nshell 'kill -9 $PPID'\nprint 'not reached'\n")
+    result = run_lammps(script, tmp_path / "run", check=False)
+    assert not result.ok and "stopped by SIGKILL" in result.error_message()
+    with pytest.raises(RuntimeError, match="stopped by SIGKILL"):
+        run_lammps(script, tmp_path / "again")

@@ -88,11 +88,15 @@ class RunResult:
         return self.returncode == 0
 
     def error_message(self) -> str:
-        """The LAMMPS ERROR line(s), from the output or the log."""
+        """The LAMMPS ERROR line(s), from the output or the log; else the signal that stopped
+        the run from outside, if one did; else empty."""
         lines = error_lines(self.stdout + self.stderr)
         log = self.workdir / "log.lammps"
         if not lines and log.exists():
             lines = error_lines(log.read_text(errors="replace"))
+        if not lines and (name := stopping_signal(self.returncode)) is not None:
+            lines = [f"stopped by {name} (exit status {self.returncode}) from outside the run: "
+                     "a time or memory limit, or by hand"]
         return "\n".join(lines)
 
 
