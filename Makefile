@@ -8,6 +8,9 @@ STAMP := $(VENV)/.erosim-installed
 PLUGIN := python/erosim/_plugins/erosimplugin.so
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 JOBS ?= 2
+# pytest workers (pytest-xdist); each test file runs whole on one worker, so a module's shared
+# runs happen once.  TEST_WORKERS=0 runs the suite in this process, one test at a time
+TEST_WORKERS ?= $(JOBS)
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
   speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table \
@@ -46,7 +49,7 @@ plugin: $(STAMP)
 
 test: install
 	ctest --test-dir $(BUILD) --output-on-failure
-	$(PYTHON) -m pytest -q
+	$(PYTHON) -m pytest -q -n $(TEST_WORKERS) --dist loadfile --durations=15
 
 demo: install
 	$(VENV)/bin/erosim demo
