@@ -219,6 +219,35 @@ def test_points_run_only_the_rows_named(tmp_path, monkeypatch, capsys):
     assert row2["depth_um"] == 200.0 and row2["versions"] is not None
 
 
+def test_points_none_with_reanalyze_runs_nothing(tmp_path, monkeypatch):
+    """--resume R --reanalyze --points none: the kept row 1 is analysed again and the failed row 2
+    is not run (it stays not run, with no numbers): a report brought to this version's analysis
+    without spending a run."""
+    import erosim.cli.validate as validate
+
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    first = tmp_path / "first.json"
+    monkeypatch.setattr(validate, "_run_case", _run_or_fail)
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(first), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 1
+    row1 = json.loads(first.read_text())["rows"][0]
+    (Path(row1["run_dir"]) / "target_final.dump").write_text("stands in for a finished run")
+
+    def must_not_run(*args):
+        raise AssertionError("a row ran")
+
+    monkeypatch.setattr(validate, "_run_case", must_not_run)
+    monkeypatch.setattr(validate, "_analysed_row",
+                        lambda run_dir, case, wall, nprocs, t0: {**row1, "depth_um": 150.0})
+    again = tmp_path / "again.json"
+    cli(["validate", "rhomboid", str(cases), "--resume", str(first), "--reanalyze", "--points", "none",
+         "-o", str(again), "--out", str(tmp_path / "runs")])
+    kept, missing = json.loads(again.read_text())["rows"]
+    assert kept["depth_um"] == 150.0 and kept["reanalysed"] is True
+    assert missing["depth_um"] is None and missing["error"] == "not run: not among --points"
+
+
 def _run_copying_the_report(run_dir, case, *args):
     """Stands in for a run; row 2's copies the report on disk (tmp/report.json, run_dir being
     tmp/runs/<validation>/point-002) to tmp/mid_run.json once row 1's is in it."""

@@ -48,7 +48,8 @@ def add_parser(sub):
                         "(failed, not run, or not in it) run; the new report names which rows came from it")
     p.add_argument("--points", default=None, metavar="LIST",
                    help="run these points (comma-separated, e.g. 6,7,8), also where --resume has them; the other "
-                        "rows are kept from --resume where complete, else reported as not run")
+                        "rows are kept from --resume where complete, else reported as not run; 'none' runs no row "
+                        "(with --reanalyze: analyse the kept rows again, run nothing)")
     p.add_argument("--reanalyze", action="store_true",
                    help="with --resume: analyse the kept rows again from their run directories (where these "
                         "still exist) with this version's analysis, keeping their runs' CPU time")
@@ -286,8 +287,11 @@ def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict]) -> 
 
 
 def parse_points(text: str, cases: list[dict]) -> set[int]:
-    """The point numbers of --points, each one a point of the case file."""
+    """The point numbers of --points, each one a point of the case file; "none" runs no row (with
+    --resume --reanalyze: the kept rows through this version's analysis, nothing run)."""
     known = sorted(int(c["point"]) for c in cases)
+    if text.strip().lower() == "none":
+        return set()
     try:
         points = {int(w) for w in text.split(",") if w.strip()}
     except ValueError:
