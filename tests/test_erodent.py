@@ -168,3 +168,161 @@ def test_an_erodent_above_the_targets_reach_is_not_tested_and_still_flies(lammps
     traj = np.loadtxt(result.workdir / "traj.txt")
     rising = traj[traj[:, 2] == 2][-1]
     assert rising[0] == 100 and rising[5] == pytest.approx(1.2e-3 + 10.0 * rising[1], rel=1e-8)
+
+
+# ---------------------------------------------------------------- contact between erodents
+
+def _pair_run(lammps, tmp_path, bodies, keywords="", steps=400, subdir="run"):
+    """Two erodents in flight above the block (no target contact); the trajectory and the final
+    energy tallies: contact, friction and damping work, erodent kinetic energy, contact points."""
+    ero = (f"fix ero all erodent {bodies} radius 5e-5 trajectory 1 traj.txt {keywords}\n"
+           f"variable pts equal f_ero[9]\n"
+           f"fix peak all ave/time 1 1 1 v_pts file pts.txt\n"
+           f"run {steps}\n"
+           "print \"TALLY $(f_ero[1]) $(f_ero[2]) $(f_ero[3]) $(f_ero[4])\"\n")
+    result = lammps(_script(tmp_path, ero), check=False, subdir=subdir)
+    assert result.ok, result.error_message()
+    traj = np.loadtxt(result.workdir / "traj.txt")
+    tally = next(ln for ln in result.stdout.splitlines() if ln.startswith("TALLY")).split()[1:]
+    points = np.loadtxt(result.workdir / "pts.txt")[:, 1]
+    return {e: traj[traj[:, 2] == e] for e in (1, 2)}, [float(w) for w in tally], points
+
+
+SMALL, LARGE = 2.0e-4, 3.0e-4
+M_SMALL, M_LARGE = 7800.0 * SMALL**3, 7800.0 * LARGE**3
+
+
+def test_a_head_on_collision_of_two_cubes_is_elastic_and_conserves_momentum(lammps, tmp_path):
+    """A 0.2 mm and a 0.3 mm steel cube meet face to face along x at 20 and -20 m/s (no friction,
+    no damping, a stiffness of 1e6 N/m per point so that the contact spans ~30 steps): the 1D
+    elastic-collision result v1' = ((m1 - 3 m2) / (m1 + m2)) 20 m/s = -41.71 m/s, v2' = -1.71
+    m/s within 1 %, momentum to 1e-10, no spin (the forces act along the common axis), the
+    kinetic energy back within 1 % and the penalty energy back to zero."""
+    bodies = (f"body 1 density 7800 position 2.9e-4 4e-4 1.2e-3 velocity 20 0 0 shape box {SMALL} {SMALL} {SMALL} end "
+              f"body 2 density 7800 position 5.6e-4 4e-4 1.2e-3 velocity -20 0 0 shape box {LARGE} {LARGE} {LARGE} end")
+    traj, (contact, friction, damping, ke), points = _pair_run(lammps, tmp_path, bodies, "stiffness 1e6 friction 0")
+    m1, m2 = M_SMALL, M_LARGE
+    v1, v2 = 20.0 * (m1 - 3.0 * m2) / (m1 + m2), 20.0 * (3.0 * m1 - m2) / (m1 + m2)
+    end1, end2 = traj[1][-1], traj[2][-1]
+    assert points.max() > 0 and points[-1] == 0                     # they touched and parted
+    assert end1[6] == pytest.approx(v1, rel=0.01) and end2[6] == pytest.approx(v2, rel=0.01)
+    p0, p1 = m1 * 20.0 - m2 * 20.0, m1 * end1[6] + m2 * end2[6]
+    assert abs(p1 - p0) < 1e-10 * m2 * 20.0
+    assert np.abs(np.r_[end1[9:12], end2[9:12]]).max() * LARGE < 1e-9 * 20.0
+    ke0 = 0.5 * (m1 + m2) * 20.0**2
+    assert ke == pytest.approx(ke0, rel=0.01) and contact == 0.0 and friction == 0.0 and damping == 0.0
+
+
+def test_an_oblique_frictional_collision_conserves_momentum_and_energy(lammps, tmp_path):
+    """The small cube, turned and spinning, strikes the large one off-centre with friction 0.3
+    and damping 0.5: linear and angular momentum (about the origin, spin included) conserved
+    to 1e-9 relative, since every force acts on both bodies at the same point; the kinetic
+    energy lost (about 60 %) is the friction plus damping work, within 0.5 % of the initial
+    energy (the tally uses the end-of-step velocities; 0.02 % here)."""
+    h = np.sin(np.radians(15.0))
+    bodies = (f"body 1 density 7800 position 2.9e-4 4.6e-4 1.24e-3 velocity 20 -3 2 omega 1e4 -2e4 3e4 "
+              f"quaternion {np.cos(np.radians(15.0))} 0 0 {h} shape box {SMALL} {SMALL} {SMALL} end "
+              f"body 2 density 7800 position 6.3e-4 4e-4 1.2e-3 velocity -20 0 0 shape box {LARGE} {LARGE} {LARGE} end")
+    traj, (contact, friction, damping, ke), points = _pair_run(lammps, tmp_path, bodies,
+                                                               "stiffness 1e6 friction 0.3 damping 0.5", steps=800)
+    assert points.max() > 0 and points[-1] == 0
+    inertia = {1: M_SMALL * SMALL**2 / 6.0, 2: M_LARGE * LARGE**2 / 6.0}
+    mass = {1: M_SMALL, 2: M_LARGE}
+
+    def totals(k):
+        p = sum(mass[e] * traj[e][k, 6:9] for e in (1, 2))
+        ang = sum(mass[e] * np.cross(traj[e][k, 3:6], traj[e][k, 6:9]) + inertia[e] * traj[e][k, 9:12] for e in (1, 2))
+        kin = sum(0.5 * mass[e] * traj[e][k, 6:9] @ traj[e][k, 6:9] + 0.5 * inertia[e] * traj[e][k, 9:12] @ traj[e][k, 9:12]
+                  for e in (1, 2))
+        return p, ang, kin
+
+    (p0, l0, k0), (p1, l1, k1) = totals(0), totals(-1)
+    np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-9 * np.abs(p0).max())
+    np.testing.assert_allclose(l1, l0, rtol=0, atol=1e-9 * np.abs(l0).max())
+    assert k1 < 0.99 * k0 and friction > 0.0 and damping > 0.0       # it was not elastic
+    assert k1 + friction + damping + contact == pytest.approx(k0, rel=0.005)
+    assert ke == pytest.approx(k1, rel=1e-9)
+
+
+def test_erodents_pass_through_each_other_when_their_contact_is_off(lammps, tmp_path):
+    bodies = (f"body 1 density 7800 position 2.9e-4 4e-4 1.2e-3 velocity 20 0 0 shape box {SMALL} {SMALL} {SMALL} end "
+              f"body 2 density 7800 position 5.6e-4 4e-4 1.2e-3 velocity -20 0 0 shape box {LARGE} {LARGE} {LARGE} end")
+    traj, _, points = _pair_run(lammps, tmp_path, bodies, "stiffness 1e6 erodent_contact no")
+    assert points.max() == 0
+    assert traj[1][-1][6] == 20.0 and traj[2][-1][6] == -20.0
+
+
+def test_interpenetrating_erodents_stop_the_run_naming_both(lammps, tmp_path):
+    """With a stiffness far too soft for 2 x 200 m/s the cubes sink into each other: the run stops
+    naming both erodents and what to change, instead of letting them pass through."""
+    bodies = (f"body 1 density 7800 position 2.9e-4 4e-4 1.2e-3 velocity 200 0 0 shape box {SMALL} {SMALL} {SMALL} end "
+              f"body 2 density 7800 position 5.6e-4 4e-4 1.2e-3 velocity -200 0 0 shape box {LARGE} {LARGE} {LARGE} end")
+    script = _script(tmp_path, f"fix ero all erodent {bodies} radius 5e-5 stiffness 1 friction 0\nrun 400\n")
+    result = lammps(script, check=False)
+    message = result.error_message()
+    assert not result.ok and "erodents 1 and 2 interpenetrate by" in message and "raise stiffness (now 1)" in message
+
+
+SQUARE_2D = """\
+units si
+dimension 2
+boundary s s p
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+lattice sq 1e-4 origin 0.5 0.5 0.0
+region box block -2e-3 2e-3 -1e-3 3e-3 -0.5 0.5 units box
+create_box 1 box
+region target block -5e-4 5e-4 -5e-4 0.0 -0.5 0.5 units box
+create_atoms 1 region target
+set group all mass 2.8e-5
+set group all diameter 1e-4
+pair_style sph/solid 1.2e-4
+pair_coeff 1 1 density 2800 shear 26e9 eos linear 70e9 strength elastic
+neighbor 3e-5 bin
+fix hold all setforce 0.0 0.0 0.0
+fix ero all erodent &
+  body 1 density 7800 position -3.3e-4 1.55e-3 0 velocity 20 1 0 omega 0 0 2e4 shape rhomboid 45 6e-4 1.0 end &
+  body 2 density 7800 position 3.3e-4 1.5e-3 0 velocity -20 0 0 quaternion 0.9659258 0 0 0.2588190 &
+    shape rhomboid 45 6e-4 1.0 end &
+  radius 5e-5 friction 0.3 damping 0.3 trajectory 1 traj.txt
+variable pts equal f_ero[9]
+fix points all ave/time 1 1 1 v_pts file pts.txt
+fix integrate all sph/solid/integrate cfl 0.3
+run 900
+print "TALLY $(f_ero[2]) $(f_ero[3])"
+"""
+
+
+def test_two_squares_colliding_in_2d_conserve_momentum_and_energy(lammps, tmp_path):
+    """Two 0.42 mm steel squares (plane strain, per metre of thickness) meet corner to edge,
+    one spinning, with friction and damping: the forces stay in the plane, linear momentum and
+    the angular momentum about z (spin included) are conserved to 1e-9, and the kinetic energy
+    lost is the friction plus damping work within 0.5 %."""
+    script = tmp_path / "in.squares"
+    script.write_text(SQUARE_2D)
+    result = lammps(script, check=False)
+    assert result.ok, result.error_message()
+    traj = np.loadtxt(result.workdir / "traj.txt")
+    points = np.loadtxt(result.workdir / "pts.txt")[:, 1]
+    friction, damping = (float(w) for w in next(ln for ln in result.stdout.splitlines()
+                                                if ln.startswith("TALLY")).split()[1:])
+    assert points.max() > 0 and points[-1] == 0
+    mass = 7800.0 * 0.5 * 6e-4**2
+    inertia = mass * (0.5 * 6e-4**2) / 6.0
+    rows = {e: traj[traj[:, 2] == e] for e in (1, 2)}
+    assert np.abs(np.r_[rows[1][:, [5, 8, 9, 10]], rows[2][:, [5, 8, 9, 10]]]).max() == 0.0   # z, vz, wx, wy
+
+    def totals(k):
+        p = sum(mass * rows[e][k, 6:8] for e in (1, 2))
+        lz = sum(mass * (rows[e][k, 3] * rows[e][k, 7] - rows[e][k, 4] * rows[e][k, 6]) + inertia * rows[e][k, 11]
+                 for e in (1, 2))
+        kin = sum(0.5 * mass * rows[e][k, 6:8] @ rows[e][k, 6:8] + 0.5 * inertia * rows[e][k, 11] ** 2 for e in (1, 2))
+        return p, lz, kin
+
+    (p0, l0, k0), (p1, l1, k1) = totals(0), totals(-1)
+    np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-9 * mass * 20.0)
+    # to 1e-9 of the orbital terms m y v_x, which the trajectory's ten digits resolve (their sum cancels to ~2 %)
+    assert abs(l1 - l0) < 1e-9 * mass * 1.5e-3 * 20.0
+    assert k1 < 0.99 * k0 and friction > 0.0 and damping > 0.0
+    assert k1 + friction + damping == pytest.approx(k0, rel=0.005)

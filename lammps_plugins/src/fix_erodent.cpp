@@ -9,8 +9,12 @@
    normal by a penalty force k (r_c - phi) (phi: largest signed distance to the face planes of the
    nearest convex piece), with optional normal damping and regularised Coulomb friction; the
    erodent gets the opposite force, applied at the particle, so linear and angular momentum of
-   erodents plus target are conserved exactly.  The erodent state is replicated on every rank;
-   contact forces and torques are summed over ranks.
+   erodents plus target are conserved exactly.  Erodents touch each other through the same
+   penalty law: surface points of one (vertices and edge points, r_c apart) inside another are
+   pushed out along the nearest face of the one they entered, with equal and opposite forces
+   at the point (docs/fix_erodent.md).  The erodent state is replicated on every rank;
+   contact forces and torques with the target are summed over ranks, those between erodents
+   are computed alike on every rank.
 ------------------------------------------------------------------------- */
 
 #include "fix_erodent.h"
@@ -18,6 +22,7 @@
 #include "pair_sph_solid.h"
 #include "sph_solid_fault.h"
 
+#include "geometry/body_contact.h"
 #include "guards/tunnel_depth.h"
 
 #include "atom.h"
@@ -44,13 +49,13 @@ static constexpr int NCOLS = 20;
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), in_reach(0), dtv(0.0), dtf(0.0), contact_energy(0.0),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
 {
   // integrates its own bodies, not atoms: no time_integrate flag (the target has its own fix)
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 8;
+  size_vector = 9;
   array_flag = 1;
   size_array_cols = NCOLS;
   global_freq = 1;
@@ -135,6 +140,10 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
       need(1, key);
       leave_height = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (key == "erodent_contact") {
+      need(1, key);
+      erodent_contact = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else if (key == "trajectory") {
       need(2, key);
       traj_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -150,7 +159,7 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     } else {
       error->all(FLERR,
                  "fix erodent: unknown keyword '{}'; allowed: file, body, radius, stiffness, stiffness_factor, "
-                 "damping, friction, slip_velocity, tunnel_depth, leave_height, trajectory, vtk",
+                 "damping, friction, slip_velocity, tunnel_depth, leave_height, erodent_contact, trajectory, vtk",
                  key);
     }
   }
@@ -242,6 +251,7 @@ void FixErodent::init()
   // depth limit of the tunnelling stop: r_c plus a fraction of the size of the erodent's
   // in-plane section (2D: the volume over the extruded length) or of the body (3D)
   tunnel_limit.assign(bodies.size(), 0.0);
+  body_size.assign(bodies.size(), 0.0);
   for (size_t e = 0; e < bodies.size(); ++e) {
     double zlo = 1e300, zhi = -1e300;
     for (const auto &p : bodies[e].pieces)
@@ -251,9 +261,22 @@ void FixErodent::init()
       }
     const int dim = domain->dimension;
     const double measure = (dim == 2 && zhi > zlo) ? bodies[e].volume / (zhi - zlo) : bodies[e].volume;
-    tunnel_limit[e] = erosim::tunnel_depth_limit(rmax, tunnel_fraction, erosim::equivalent_radius(measure, dim));
+    body_size[e] = erosim::equivalent_radius(measure, dim);
+    tunnel_limit[e] = erosim::tunnel_depth_limit(rmax, tunnel_fraction, body_size[e]);
   }
   reach_rc = -1.0;    // the particle radii may have changed since the last run
+  // surface points for contact between erodents, as far apart as the contact radius: the
+  // scale the target contact resolves, and fine enough that an edge crossing is caught early
+  // (in 2D the in-plane outline's: the bounding radius also spans the unit thickness, so two
+  // erodents would always look close)
+  samples.assign(bodies.size(), {});
+  sample_radius.assign(bodies.size(), 0.0);
+  for (size_t e = 0; e < bodies.size(); ++e)
+    for (const auto &piece : bodies[e].pieces)
+      for (const auto &x : erosim::surface_samples(piece, rmax, domain->dimension == 2)) {
+        samples[e].push_back(x);
+        sample_radius[e] = std::max(sample_radius[e], erosim::norm(x));
+      }
   reset_dt();
 }
 
@@ -377,6 +400,28 @@ void FixErodent::final_integrate()
     b.v = b.v + (dtf / b.mass) * dyn[e].force;
     b.L = b.L + dtf * dyn[e].torque;
   }
+  tally_erodent_work();
+}
+
+/* ----------------------------------------------------------------------
+   work of the friction and damping forces between erodents over this step, with the
+   velocities at its end: the forces were computed from the half-step velocities, which lead
+   the end-of-step ones by half a kick, and a tally with those overstates the loss (by 1-6 % of
+   the energy in a strongly damped collision of 30-90 steps); the step's own velocities keep it
+   to the integrator's order
+------------------------------------------------------------------------- */
+
+void FixErodent::tally_erodent_work()
+{
+  for (const auto &w : body_work) {
+    const auto &A = bodies[w.a];
+    const auto &B = bodies[w.b];
+    const Vec3 va = A.v + erosim::cross(erosim::angular_velocity(A.q, A.L, A.principal), w.p - A.x);
+    const Vec3 vb = B.v + erosim::cross(erosim::angular_velocity(B.q, B.L, B.principal), w.p - B.x);
+    friction_work -= update->dt * erosim::dot(w.friction, va - vb);
+    damping_work -= update->dt * erosim::dot(w.damping, va - vb);
+  }
+  body_work.clear();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -419,7 +464,10 @@ void FixErodent::compute_contacts()
   }
   in_reach = static_cast<int>(active.size());
   contact_energy = 0.0;
-  if (active.empty()) return;
+  if (active.empty()) {
+    add_erodent_contacts();
+    return;
+  }
 
   struct Frame {
     double r[3][3];
@@ -575,6 +623,105 @@ void FixErodent::compute_contacts()
   contact_energy = total[n - 3];
   friction_work += total[n - 2];
   damping_work += total[n - 1];
+  add_erodent_contacts();
+}
+
+/* ----------------------------------------------------------------------
+   penalty contact between active erodents, added to their forces and torques after the target
+   contact was summed over ranks: every rank holds the same erodent state, so each computes the
+   same forces and nothing is reduced.  A surface point of one erodent inside another, depth
+   delta along the outward normal n of the face it is nearest to, gets the target contact's
+   law with the pair's reduced mass; the damping of a pair is shared among its points so that
+   the pair as a whole has the given fraction of critical damping, whatever the number of
+   points in contact
+------------------------------------------------------------------------- */
+
+void FixErodent::add_erodent_contacts()
+{
+  body_points = 0;
+  body_work.clear();
+  if (!erodent_contact) return;
+  const bool two_d = domain->dimension == 2;
+  std::vector<int> moving;
+  for (int e = 0; e < static_cast<int>(bodies.size()); ++e)
+    if (dyn[e].active) moving.push_back(e);
+  if (moving.size() < 2) return;
+  const double k = stiffness;
+  const double dt = update->setupflag ? 0.0 : update->dt;
+  struct Hit {
+    Vec3 p, n;      // lab point, outward normal of the erodent it entered
+    double depth;
+    int sampler;    // 0: a point of the first erodent of the pair, 1: of the second
+  };
+  std::vector<Hit> hits;
+  for (size_t i = 0; i < moving.size(); ++i)
+    for (size_t j = i + 1; j < moving.size(); ++j) {
+      const int ea = moving[i], eb = moving[j];
+      auto &A = bodies[ea];
+      auto &B = bodies[eb];
+      // a point of one inside the other lies within both radii of the two centroids
+      const double gap = sample_radius[ea] + sample_radius[eb];
+      if (erosim::dot(A.x - B.x, A.x - B.x) > gap * gap) continue;
+      double ra[3][3], rb[3][3];
+      erosim::qmatrix(A.q, ra);
+      erosim::qmatrix(B.q, rb);
+      hits.clear();
+      for (int side = 0; side < 2; ++side) {
+        const auto &S = side ? B : A;
+        const auto &O = side ? A : B;
+        const auto &rs = side ? rb : ra;
+        const auto &ro = side ? ra : rb;
+        for (const auto &s : samples[side ? eb : ea]) {
+          const Vec3 p = S.x + erosim::rotate(rs, s);
+          const erosim::Penetration pen = erosim::penetration(O.pieces, erosim::rotate_back(ro, p - O.x), two_d);
+          if (pen.depth > 0.0) hits.push_back({p, erosim::rotate(ro, pen.normal), pen.depth, side});
+        }
+      }
+      if (hits.empty()) continue;
+      const double m_red = A.mass * B.mass / (A.mass + B.mass);
+      const double c_point = 2.0 * damping_ratio * std::sqrt(k * m_red / static_cast<double>(hits.size()));
+      const Vec3 wa = erosim::angular_velocity(A.q, A.L, A.principal);
+      const Vec3 wb = erosim::angular_velocity(B.q, B.L, B.principal);
+      double deepest = 0.0;
+      for (const auto &h : hits) {
+        deepest = std::max(deepest, h.depth);
+        // velocity of the sampling erodent's point relative to the other's at the same place
+        const Vec3 va = A.v + erosim::cross(wa, h.p - A.x), vb = B.v + erosim::cross(wb, h.p - B.x);
+        const Vec3 vrel = h.sampler ? vb - va : va - vb;
+        const double vn = erosim::dot(vrel, h.n);
+        const Vec3 vt = vrel - vn * h.n;
+        const double spring = k * h.depth;
+        const double fn = std::max(0.0, spring - c_point * vn);
+        const double vts = erosim::norm(vt);
+        const double vfloor = std::max(slip_velocity, mu * fn * update->dt / m_red);
+        const Vec3 ft = (-mu * fn / std::max(vts, vfloor)) * vt;
+        Vec3 force = fn * h.n + ft;    // on the sampling erodent
+        if (two_d) force.z = 0.0;
+        const Vec3 on_a = h.sampler ? -1.0 * force : force;
+        dyn[ea].force = dyn[ea].force + on_a;
+        dyn[eb].force = dyn[eb].force - on_a;
+        Vec3 ta = erosim::cross(h.p - A.x, on_a), tb = erosim::cross(h.p - B.x, -1.0 * on_a);
+        if (two_d) ta = {0.0, 0.0, ta.z}, tb = {0.0, 0.0, tb.z};
+        dyn[ea].torque = dyn[ea].torque + ta;
+        dyn[eb].torque = dyn[eb].torque + tb;
+        contact_energy += 0.5 * k * h.depth * h.depth;
+        if (dt > 0.0) {
+          Vec3 damp = (fn - spring) * h.n, fric = ft;
+          if (two_d) damp.z = fric.z = 0.0;
+          body_work.push_back({ea, eb, h.p, h.sampler ? -1.0 * fric : fric, h.sampler ? -1.0 * damp : damp});
+        }
+      }
+      body_points += static_cast<int>(hits.size());
+      const double limit = tunnel_fraction * std::min(body_size[ea], body_size[eb]);
+      if (tunnel_fraction > 0.0 && !update->setupflag && deepest > limit)
+        error->all(FLERR,
+                   "fix erodent: erodents {} and {} interpenetrate by {:.4g} at step {}, more than {} x the smaller "
+                   "one's size ({:.4g}), at a relative speed of {:.4g}: their penalty contact is too soft or the step "
+                   "too long for that speed; raise {} (now {:.4g}), lower cfl (fix sph/solid/integrate), "
+                   "or launch them farther apart (erodent_contact no lets them pass through each other)",
+                   A.id, B.id, deepest, update->ntimestep, tunnel_fraction, limit, erosim::norm(A.v - B.v),
+                   stiffness_given ? "stiffness" : "stiffness_factor", stiffness_given ? stiffness : stiffness_factor);
+    }
 }
 
 /* ----------------------------------------------------------------------
@@ -629,7 +776,8 @@ double FixErodent::compute_scalar()
 /* ----------------------------------------------------------------------
    1 contact (penalty) energy, 2 friction work, 3 damping work, 4 erodent kinetic energy,
    5 contacts, 6 active erodents, 7 erodents that have struck and left (has_left),
-   8 active erodents within reach of the target (tested for contact this step)
+   8 active erodents within reach of the target (tested for contact this step),
+   9 surface points of erodents inside other erodents (contacts between erodents)
 ------------------------------------------------------------------------- */
 
 double FixErodent::compute_vector(int n)
@@ -643,6 +791,7 @@ double FixErodent::compute_vector(int n)
     return ke;
   }
   if (n == 7) return in_reach;
+  if (n == 8) return body_points;
   double count = 0.0;
   for (size_t e = 0; e < dyn.size(); ++e)
     count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : has_left(e);

@@ -1,6 +1,7 @@
 /* -*- c++ -*- ----------------------------------------------------------
    erosim - fix erodent: rigid polyhedral erodents (6-DOF bodies with exact convex-piece
-   geometry) in frictional penalty contact with the SPH target particles of the fix group.
+   geometry) in frictional penalty contact with the SPH target particles of the fix group and
+   with each other.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_FIX_ERODENT_H
@@ -57,9 +58,19 @@ class FixErodent : public Fix {
   double tunnel_fraction;      // tunnelling stop: depth > r_c + fraction * erodent size (0: off)
   double leave_height;         // has_left: the lowest vertex above this height (-1e300: not asked)
   std::vector<double> tunnel_limit;    // per erodent, set in init()
+  std::vector<double> body_size;       // per erodent: equivalent radius (2D: of its section)
   std::vector<double> reach;           // per erodent: radius within which a particle can touch it
   double reach_rc;                     // the contact radius `reach` was computed for
   int in_reach;                        // active erodents tested for contact this step
+  int erodent_contact;                 // contact between erodents on (1) or off
+  std::vector<std::vector<erosim::Vec3>> samples;    // per erodent: its surface points (body frame)
+  std::vector<double> sample_radius;   // per erodent: farthest surface point from the centroid
+  int body_points;                     // surface points of erodents inside other erodents, this step
+  struct BodyWork {                    // a contact point between erodents a and b, this step:
+    int a, b;                          // its friction and damping forces on a (b gets the opposite),
+    erosim::Vec3 p, friction, damping; // tallied against the end-of-step velocities
+  };
+  std::vector<BodyWork> body_work;
   double dtv, dtf;
 
   // energies: this step's penalty energy, accumulated dissipation by friction and damping
@@ -79,6 +90,8 @@ class FixErodent : public Fix {
   void update_reach(double rc);
   void stop_if_tunnelling(const std::vector<int> &active, double bottom);
   void group_extent(int up, double &bottom, double &top) const;
+  void add_erodent_contacts();
+  void tally_erodent_work();
 };
 
 }    // namespace LAMMPS_NS

@@ -1,5 +1,6 @@
 // Unit tests of the erodent geometry (no LAMMPS): mass properties against analytic values,
 // mesh checks, the file parser, the rigid-body rotation.
+#include "geometry/body_contact.h"
 #include "geometry/erodent_spec.h"
 
 #include <gtest/gtest.h>
@@ -232,4 +233,43 @@ TEST(ContactNormal, IsTheFaceNormalOrTheBisectorOnATie)
   const Vec3 e = {1.05, 0.0, 1.05};
   n = contact_normal(c, e, 0.05, 1e-12, true);
   EXPECT_NEAR(n.x, 1.0, 1e-12);
+}
+
+TEST(BodyContact, SurfaceSamplesAreTheCornersAndEdgePoints)
+{
+  // a cube of side 2 sampled every 1: 8 corners and one midpoint on each of its 12 edges, all
+  // on the surface; a spacing of 0.5 gives 3 points inside each edge: 8 + 36
+  ConvexPiece c = box(2.0, 2.0, 2.0);
+  ASSERT_EQ(check_and_build_planes(c, "cube"), "");
+  const auto pts = surface_samples(c, 1.0, false);
+  EXPECT_EQ(pts.size(), 20u);
+  int face;
+  for (const auto &x : pts) EXPECT_NEAR(plane_distance(c, x, face), 0.0, 1e-12);
+  EXPECT_EQ(surface_samples(c, 0.5, false).size(), 44u);
+  // in 2D the square outline only, in the plane z = 0: 4 corners and 4 midpoints
+  const auto flat = surface_samples(c, 1.0, true);
+  EXPECT_EQ(flat.size(), 8u);
+  for (const auto &x : flat) EXPECT_EQ(x.z, 0.0);
+}
+
+TEST(BodyContact, PenetrationIsTheDepthBelowTheNearestFaceOfTheDeepestPiece)
+{
+  // a body of two cubes of side 2 side by side, x in [-2, 0] and [0, 2]: the point (0.9, 0.9, 0)
+  // lies in the right one, 0.9 from its -x face and 0.1 from its +y face: 0.1 deep, way out +y
+  ConvexPiece left = box(2.0, 2.0, 2.0), right = box(2.0, 2.0, 2.0);
+  for (auto &v : left.vertices) v.x -= 1.0;
+  for (auto &v : right.vertices) v.x += 1.0;
+  ASSERT_EQ(check_and_build_planes(left, "left"), "");
+  ASSERT_EQ(check_and_build_planes(right, "right"), "");
+  const std::vector<ConvexPiece> body = {left, right};
+  Penetration p = penetration(body, {0.9, 0.9, 0.0}, false);
+  EXPECT_NEAR(p.depth, 0.1, 1e-12);
+  EXPECT_NEAR(p.normal.y, 1.0, 1e-12);
+  // outside both: negative depth, the distance to the nearest face plane
+  p = penetration(body, {1.0, 1.3, 0.0}, false);
+  EXPECT_NEAR(p.depth, -0.3, 1e-12);
+  // in 2D the end faces do not count: a point near the +z end is 0.5 deep through +x of right
+  p = penetration(body, {1.5, 0.0, 0.95}, true);
+  EXPECT_NEAR(p.depth, 0.5, 1e-12);
+  EXPECT_NEAR(p.normal.x, 1.0, 1e-12);
 }

@@ -2,9 +2,10 @@
 ``sample.isolated = false``): the reference study's erosion-rate scene.
 
 The particles land at points drawn uniformly over an impact area about the origin, in launch
-groups (one dose-curve point and one restart per group).  There is no erodent-erodent contact,
-and the particles (a few hundred um) are larger than the impact area (100 um in the reference
-scene), so two of them must never be near the surface together: each particle starts four
+groups (one dose-curve point and one restart per group).  The particles (a few hundred um) are
+larger than the impact area (100 um in the reference scene); fix erodent lets them collide, but
+a rebounding flake in the next one's path would make the dose depend on those collisions, so two
+of them are never near the surface together: each particle starts four
 spacings above its impact point and is activated when the one before has struck and left
 (fix erodent ``activate after_previous``), and a group ends when its last particle has left.
 A group is cut off at the latest at g * group_time, a schedule with generous allowances.
