@@ -9,7 +9,9 @@ PLUGIN := python/erosim/_plugins/erosimplugin.so
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 JOBS ?= 2
 # pytest workers (pytest-xdist); each test file runs whole on one worker, so a module's shared
-# runs happen once.  TEST_WORKERS=0 runs the suite in this process, one test at a time
+# runs happen once.  TEST_WORKERS=0 runs the suite in this process, one test at a time.  The
+# tests marked mpi (two MPI ranks each) run afterwards on their own: beside a worker their
+# ranks would share a core and busy-wait
 TEST_WORKERS ?= $(JOBS)
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
@@ -49,7 +51,8 @@ plugin: $(STAMP)
 
 test: install
 	ctest --test-dir $(BUILD) --output-on-failure
-	$(PYTHON) -m pytest -q -n $(TEST_WORKERS) --dist loadfile --durations=15
+	$(PYTHON) -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not mpi" --durations=15
+	$(PYTHON) -m pytest -q -m mpi --durations=5
 
 demo: install
 	$(VENV)/bin/erosim demo

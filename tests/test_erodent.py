@@ -53,6 +53,7 @@ def test_cube_landing_flat_rebounds_without_rotation(lammps):
     assert np.abs(w_end).max() * CUBE < 1e-6 * 40.0        # rim speed from spin negligible
 
 
+@pytest.mark.mpi
 def test_mpi_two_ranks_give_the_same_trajectory(lammps):
     kw = {"ANGLE": 60.0, "TILT": 30.0, "OMEGA": 2.0e4, "STRENGTH": "johnson_cook", "MU": 0.1, "NSTEP": 800}
     one = np.loadtxt(lammps(datafiles.ERODENT_BLOCK, kw, subdir="np1") / "erodent.txt")

@@ -151,6 +151,7 @@ def _tiny_sample_scene(tmp_path):
     return path
 
 
+@pytest.mark.mpi
 def test_sample_members_are_reproducible_and_run_over_mpi_ranks(tmp_path):
     """The plan of a seeded sample is the same twice; two MPI ranks (mpi4py) run the members
     and give the same summaries as the local process pool."""

@@ -37,6 +37,7 @@ def test_same_scene_twice_gives_identical_results(square_run, tmp_path):
     assert (second / "erodent.txt").read_bytes() == (first / "erodent.txt").read_bytes()
 
 
+@pytest.mark.mpi
 def test_one_and_two_ranks_give_the_same_crater(square_run, tmp_path):
     _, one = square_run
     two = json.loads((_run(datafiles.SQUARE_60UM, tmp_path / "np2", nprocs=2) / "summary.json").read_text())

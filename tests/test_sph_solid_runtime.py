@@ -38,6 +38,7 @@ def test_styles_load_without_plugin_command(lammps, tmp_path, nprocs):
 
 # ---------------------------------------------------------------- Taylor bar
 
+@pytest.mark.mpi
 def test_taylor_bar_final_length_and_energy(lammps):
     """OFHC copper, L0 = 25.4 mm, D0 = 7.6 mm, 190 m/s on a rigid frictionless wall.
 
@@ -65,6 +66,7 @@ def test_taylor_bar_final_length_and_energy(lammps):
     assert e["c_en[4]"][-1] > 0.9 * ke0
 
 
+@pytest.mark.mpi
 def test_mpi_decomposition_invariance(lammps):
     """The same Taylor-bar run on 1 and 2 ranks: final positions agree to 1e-8 relative."""
     one = lammps(datafiles.TAYLOR_BAR, {"DX": 0.8e-3, "TEND": 30e-6}, subdir="np1")
