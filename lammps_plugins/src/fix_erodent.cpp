@@ -959,5 +959,7 @@ double FixErodent::memory_usage()
   double bytes = 0.0;
   for (const auto &b : bodies)
     for (const auto &p : b.pieces) bytes += p.vertices.size() * sizeof(Vec3) + p.planes.size() * sizeof(erosim::Plane);
+  for (const auto &s : samples) bytes += s.size() * sizeof(Vec3);    // surface points for erodent contact
+  bytes += body_work.capacity() * sizeof(BodyWork);
   return bytes;
 }
