@@ -23,6 +23,7 @@
 #include "sph_solid_fault.h"
 
 #include "geometry/body_contact.h"
+#include "geometry/contact_law.h"
 #include "guards/tunnel_depth.h"
 
 #include "atom.h"
@@ -519,28 +520,11 @@ void FixErodent::compute_contacts()
       if (erosim::dot(d, d) > fr.reach2) continue;
       const auto &b = bodies[active[a]];
       const Vec3 p = erosim::rotate_back(fr.r, d);
-      double phi = 1e300;
-      const erosim::ConvexPiece *touched_piece = nullptr;
-      for (const auto &piece : b.pieces) {
-        double best = -1e300;
-        int face = -1;
-        for (size_t q = 0; q < piece.planes.size(); ++q) {
-          const auto &pl = piece.planes[q];
-          if (two_d && std::fabs(pl.n.z) > 0.5) continue;    // the unit-thickness end faces
-          const double s = erosim::dot(pl.n, p) - pl.d;
-          if (s > best) {
-            best = s;
-            face = static_cast<int>(q);
-          }
-        }
-        if (face >= 0 && best < phi) {
-          phi = best;
-          touched_piece = &piece;
-        }
-      }
+      const erosim::Penetration pen = erosim::penetration(b.pieces, p, two_d);
+      const double phi = -pen.depth;
       const double delta = rc - phi;
       if (delta <= 0.0) continue;
-      const Vec3 nloc = erosim::contact_normal(*touched_piece, p, phi, 1e-9 * rc, two_d);
+      const Vec3 nloc = erosim::contact_normal(b.pieces[pen.piece], p, phi, 1e-9 * rc, two_d);
       if (!dyn[active[a]].checked && phi < 0.0) inside.record(tag[i], b.id, -phi, x[i]);
       if (tunnel_fraction > 0.0 && erosim::is_tunnelling(phi, tunnel_limit[active[a]]) &&
           -phi > tunnel[a].value) {
@@ -553,14 +537,10 @@ void FixErodent::compute_contacts()
       const double vn = erosim::dot(vrel, n);
       const Vec3 vt = vrel - vn * n;
       const double spring = k * delta;
-      double fn = spring - 2.0 * damping_ratio * std::sqrt(k * mi) * vn;
-      if (fn < 0.0) fn = 0.0;
-      // regularised Coulomb friction: viscous below the slip speed; the slip speed is raised to
-      // mu fn dt / m_i where needed, so that the sticking regime stays stable for the explicit
-      // step instead of chattering (a stiff damper c with c dt / m > 1 overshoots)
-      const double vts = erosim::norm(vt);
-      const double vfloor = std::max(slip_velocity, mu * fn * update->dt / mi);
-      const Vec3 ft = (-mu * fn / std::max(vts, vfloor)) * vt;
+      const erosim::ContactForce cf = erosim::penalty_contact(spring, 2.0 * damping_ratio * std::sqrt(k * mi), vn, vt,
+                                                              mu, slip_velocity, update->dt, mi);
+      const double fn = cf.fn;
+      const Vec3 &ft = cf.ft;
       Vec3 force = fn * n + ft;
       if (two_d) force.z = 0.0;
       f[i][0] += force.x;
@@ -691,10 +671,10 @@ void FixErodent::add_erodent_contacts()
         const double vn = erosim::dot(vrel, h.n);
         const Vec3 vt = vrel - vn * h.n;
         const double spring = k * h.depth;
-        const double fn = std::max(0.0, spring - c_point * vn);
-        const double vts = erosim::norm(vt);
-        const double vfloor = std::max(slip_velocity, mu * fn * update->dt / m_red);
-        const Vec3 ft = (-mu * fn / std::max(vts, vfloor)) * vt;
+        const erosim::ContactForce cf = erosim::penalty_contact(spring, c_point, vn, vt, mu, slip_velocity, update->dt,
+                                                                m_red);
+        const double fn = cf.fn;
+        const Vec3 &ft = cf.ft;
         Vec3 force = fn * h.n + ft;    // on the sampling erodent
         if (two_d) force.z = 0.0;
         const Vec3 on_a = h.sampler ? -1.0 * force : force;

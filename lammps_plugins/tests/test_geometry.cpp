@@ -1,6 +1,7 @@
 // Unit tests of the erodent geometry (no LAMMPS): mass properties against analytic values,
 // mesh checks, the file parser, the rigid-body rotation.
 #include "geometry/body_contact.h"
+#include "geometry/contact_law.h"
 #include "geometry/erodent_spec.h"
 
 #include <gtest/gtest.h>
@@ -264,6 +265,7 @@ TEST(BodyContact, PenetrationIsTheDepthBelowTheNearestFaceOfTheDeepestPiece)
   const std::vector<ConvexPiece> body = {left, right};
   Penetration p = penetration(body, {0.9, 0.9, 0.0}, false);
   EXPECT_NEAR(p.depth, 0.1, 1e-12);
+  EXPECT_EQ(p.piece, 1);
   EXPECT_NEAR(p.normal.y, 1.0, 1e-12);
   // outside both: negative depth, the distance to the nearest face plane
   p = penetration(body, {1.0, 1.3, 0.0}, false);
@@ -272,4 +274,20 @@ TEST(BodyContact, PenetrationIsTheDepthBelowTheNearestFaceOfTheDeepestPiece)
   p = penetration(body, {1.5, 0.0, 0.95}, true);
   EXPECT_NEAR(p.depth, 0.5, 1e-12);
   EXPECT_NEAR(p.normal.x, 1.0, 1e-12);
+}
+
+TEST(ContactLaw, SpringLessDamperNeverAttractsAndFrictionIsRegularised)
+{
+  // approaching at 2 (v_n = -2) with a damper of 3: 10 + 6; separating at 5: 10 - 15 < 0 -> 0
+  EXPECT_DOUBLE_EQ(penalty_contact(10.0, 3.0, -2.0, {}, 0.5, 1e-3, 1e-3, 1.0).fn, 16.0);
+  const ContactForce apart = penalty_contact(10.0, 3.0, 5.0, {1.0, 0.0, 0.0}, 0.5, 1e-3, 1e-3, 1.0);
+  EXPECT_EQ(apart.fn, 0.0);
+  EXPECT_EQ(norm(apart.ft), 0.0);
+  // sliding at 4 along +x, far above the slip floor: Coulomb, mu fn against the motion
+  const ContactForce slide = penalty_contact(10.0, 0.0, 0.0, {4.0, 0.0, 0.0}, 0.5, 1e-3, 1e-3, 1.0);
+  EXPECT_DOUBLE_EQ(slide.ft.x, -5.0);
+  // creeping at 1e-4 below a floor of max(1e-3, mu fn dt / m = 0.5 x 10 x 1e-2 / 1 = 0.05): viscous,
+  // mu fn v / 0.05
+  const ContactForce creep = penalty_contact(10.0, 0.0, 0.0, {0.0, 1e-4, 0.0}, 0.5, 1e-3, 1e-2, 1.0);
+  EXPECT_NEAR(creep.ft.y, -5.0 * 1e-4 / 0.05, 1e-15);
 }

@@ -1,5 +1,6 @@
-// Contact between two rigid erodents (no LAMMPS types): the surface points of one body that are
-// tested against the other, and the depth and normal of a point inside a union of convex pieces.
+// Contact of rigid erodents (no LAMMPS types): the surface points of one body that are tested
+// against another, and the depth and normal of a point inside a union of convex pieces (for a
+// target particle and for another erodent's surface point alike).
 // Pure functions, unit-tested alone (tests/test_geometry.cpp).
 #ifndef EROSIM_GEOMETRY_BODY_CONTACT_H
 #define EROSIM_GEOMETRY_BODY_CONTACT_H
@@ -51,11 +52,13 @@ inline std::vector<Vec3> surface_samples(const ConvexPiece &p, double spacing, b
 }
 
 // How deep a point lies inside a union of convex pieces: depth > 0 inside (the least distance
-// to a face of the piece it is deepest in), with that face's outward normal, the way out; depth
-// <= 0 outside.  In 2D the end faces are left out.
+// to a face of the piece it is deepest in), with that piece and that face's outward normal, the
+// way out; depth <= 0 outside (-depth: the signed distance fix erodent's target contact uses).
+// In 2D the end faces are left out.
 struct Penetration {
   double depth = -1e300;
   Vec3 normal;
+  int piece = -1;
 };
 
 inline Penetration penetration(const std::vector<ConvexPiece> &pieces, const Vec3 &x, bool two_d)
@@ -76,6 +79,7 @@ inline Penetration penetration(const std::vector<ConvexPiece> &pieces, const Vec
     if (face >= 0 && -phi > out.depth) {
       out.depth = -phi;
       out.normal = piece.planes[face].n;
+      out.piece = static_cast<int>(&piece - pieces.data());
     }
   }
   return out;
