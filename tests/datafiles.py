@@ -27,5 +27,6 @@ SCENES = Path(__file__).resolve().parent / "scenes"
 SQUARE_60UM = SCENES / "square_60um.toml"      # 8 s impact, for faults and reproducibility
 TINY_SCENE = SCENES / "tiny.toml"              # 1 s run, for disk and concurrency tests
 TINY_SEQUENCE = SCENES / "tiny_sequence.toml"  # 3 launch groups in seconds, seeded
+HELD_BLOCK_2D = SCENES / "held_block_2d.lmp"   # a held 2D elastic block to include before erodents
 MICROBLASTER_90 = WORKFLOWS / "microblaster" / "plate_90deg.toml"
 MICROBLASTER_30 = WORKFLOWS / "microblaster" / "plate_30deg.toml"

@@ -264,24 +264,8 @@ def test_interpenetrating_erodents_stop_the_run_naming_both(lammps, tmp_path):
     assert not result.ok and "erodents 1 and 2 interpenetrate by" in message and "raise stiffness (now 1)" in message
 
 
-SQUARE_2D = """\
-units si
-dimension 2
-boundary s s p
-atom_style sphere
-atom_modify map array
-comm_modify vel yes
-lattice sq 1e-4 origin 0.5 0.5 0.0
-region box block -2e-3 2e-3 -1e-3 3e-3 -0.5 0.5 units box
-create_box 1 box
-region target block -5e-4 5e-4 -5e-4 0.0 -0.5 0.5 units box
-create_atoms 1 region target
-set group all mass 2.8e-5
-set group all diameter 1e-4
-pair_style sph/solid 1.2e-4
-pair_coeff 1 1 density 2800 shear 26e9 eos linear 70e9 strength elastic
-neighbor 3e-5 bin
-fix hold all setforce 0.0 0.0 0.0
+SQUARE_2D = f"""\
+include {datafiles.HELD_BLOCK_2D}
 fix ero all erodent &
   body 1 density 7800 position -3.3e-4 1.55e-3 0 velocity 20 1 0 omega 0 0 2e4 shape rhomboid 45 6e-4 1.0 end &
   body 2 density 7800 position 3.3e-4 1.5e-3 0 velocity -20 0 0 quaternion 0.9659258 0 0 0.2588190 &

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+import datafiles
 from erosim.analysis.dumps import DumpFrame
 from erosim.analysis.erodents import (COL, TRAJECTORY_COLUMNS, ErodentShape, outline_at, parse_erodent_file,
                                       read_trajectories, rhomboid_outline)
@@ -66,27 +67,11 @@ def test_inactive_erodents_are_not_drawn():
     assert list(erodent_outlines(traj, {1: square, 2: square}, 0.5)) == [1]
 
 
-SPIN_2D = """\
-units si
-dimension 2
-boundary s s p
-atom_style sphere
-atom_modify map array
-comm_modify vel yes
-lattice sq 1e-4 origin 0.5 0.5 0.0
-region box block -2e-3 2e-3 -1e-3 3e-3 -0.5 0.5 units box
-create_box 1 box
-region target block -5e-4 5e-4 -5e-4 0.0 -0.5 0.5 units box
-create_atoms 1 region target
-set group all mass 2.8e-5
-set group all diameter 1e-4
-pair_style sph/solid 1.2e-4
-pair_coeff 1 1 density 2800 shear 26e9 eos linear 70e9 strength elastic
-neighbor 3e-5 bin
-fix hold all setforce 0.0 0.0 0.0
+SPIN_2D = f"""\
+include {datafiles.HELD_BLOCK_2D}
 fix ero all erodent &
   body 1 density 7800 position 0.0 1.5e-3 0 velocity 2.0 1.0 0 omega 0 0 3.0e3 &
-    quaternion ${QW} 0 0 ${QZ} shape rhomboid ${A} 6e-4 1.0 end &
+    quaternion ${{QW}} 0 0 ${{QZ}} shape rhomboid ${{A}} 6e-4 1.0 end &
   body 2 density 7800 position -1e-3 1.5e-3 0 velocity 0 0 0 omega 0 0 -2.0e3 &
     shape rhomboid 45 6e-4 1.0 end &
   trajectory 10 erodent.txt vtk 100 erodent

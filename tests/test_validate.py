@@ -126,10 +126,9 @@ def _run_point(run_dir, case, *args):
     return {**_run_or_fail(run_dir, {"point": 1}), "point": int(case["point"]), "depth_um": 200.0}
 
 
-def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatch, capsys):
-    """--resume REPORT: a report whose row 2 failed is finished by running row 2 alone. Row 1 is
-    taken over unchanged with the versions it ran with, the MAPE is over both rows (hand-counted:
-    |120/114 - 1| and |200/212 - 1|), and a report of other settings is refused naming the setting."""
+def _report_with_row_2_failed(tmp_path, monkeypatch):
+    """A two-row case file and the report of a validation whose row 1 ran (120 um) and row 2
+    failed; returns both paths."""
     import erosim.cli.validate as validate
 
     cases = tmp_path / "cases.csv"
@@ -138,6 +137,16 @@ def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatc
     monkeypatch.setattr(validate, "_run_case", _run_or_fail)
     assert cli(["validate", "rhomboid", str(cases), "-o", str(first), "--out", str(tmp_path / "runs"),
                 "--workers", "1"]) == 1
+    return cases, first
+
+
+def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatch, capsys):
+    """--resume REPORT: a report whose row 2 failed is finished by running row 2 alone. Row 1 is
+    taken over unchanged with the versions it ran with, the MAPE is over both rows (hand-counted:
+    |120/114 - 1| and |200/212 - 1|), and a report of other settings is refused naming the setting."""
+    import erosim.cli.validate as validate
+
+    cases, first = _report_with_row_2_failed(tmp_path, monkeypatch)
     monkeypatch.setattr(validate, "_run_case", _run_point)
     done = tmp_path / "done.json"
     assert cli(["validate", "rhomboid", str(cases), "--resume", str(first), "-o", str(done),
@@ -225,12 +234,7 @@ def test_points_none_with_reanalyze_runs_nothing(tmp_path, monkeypatch):
     without spending a run."""
     import erosim.cli.validate as validate
 
-    cases = tmp_path / "cases.csv"
-    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
-    first = tmp_path / "first.json"
-    monkeypatch.setattr(validate, "_run_case", _run_or_fail)
-    assert cli(["validate", "rhomboid", str(cases), "-o", str(first), "--out", str(tmp_path / "runs"),
-                "--workers", "1"]) == 1
+    cases, first = _report_with_row_2_failed(tmp_path, monkeypatch)
     row1 = json.loads(first.read_text())["rows"][0]
     (Path(row1["run_dir"]) / "target_final.dump").write_text("stands in for a finished run")
 
