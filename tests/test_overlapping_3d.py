@@ -84,6 +84,46 @@ def test_the_erodent_file_chains_the_activations_and_is_seeded():
     assert spec.launched_mass_kg(9) == pytest.approx(5 * 3950.0 * (40e-6) ** 3, rel=1e-9)
 
 
+def test_a_group_launched_together_starts_one_behind_the_other_just_clear():
+    """launch = together: a group's members are activated with its first, each placed back along
+    the common flight path by the least distance that clears the bounding spheres of the members
+    before it by one spacing (closer by 0.1 um and one would touch); they still land on their
+    impact points, and the group time allows the last one its longer flight."""
+    spec = _spec(n=5, group_size=3, alpha=30.0, launch="together")
+    text = spec.erodent_file_text()
+    activations = [line.split()[1] for line in text.splitlines() if line.strip().startswith("activate")]
+    assert activations == ["0.0", "with_previous", "with_previous", "after_previous", "with_previous"]
+    starts, back = spec.start_positions_m(), spec.setbacks_m()
+    radii = [spec.bounding_radius_m(k) for k in range(5)]
+    # a 40 um cube's corners are sqrt(3) x 20 um from its centre
+    assert radii == pytest.approx([math.sqrt(3) * 20e-6] * 5, rel=1e-9)
+    u = np.array([math.cos(math.radians(30.0)), 0.0, -math.sin(math.radians(30.0))])
+    for group in ([0, 1, 2], [3, 4]):
+        assert back[group[0]] == 0.0
+        for j in group[1:]:
+            clearances = [np.linalg.norm(starts[j] - starts[i]) - radii[i] - radii[j] for i in group if i < j]
+            assert min(clearances) >= spec.spacing_m * (1 - 1e-9)
+            assert back[j] > 0.0
+            nearer = starts[j] + 0.1e-6 * u
+            assert min(np.linalg.norm(nearer - starts[i]) - radii[i] - radii[j] for i in group if i < j) < spec.spacing_m
+    activation, t_group = spec.activation_times_s(), spec.group_time()
+    assert list(activation) == pytest.approx([0.0, 0.0, 0.0, t_group, t_group])
+    for k in range(5):
+        hit, flight = _landing(spec, k)
+        assert hit[:2] == pytest.approx(spec.impact_points_m()[k], abs=1e-12)
+        one = spec.single(k)
+        vn = one.speed_mps * 0.5
+        assert flight == pytest.approx((spec.gap_m() + 0.5 * back[k]) / vn, rel=1e-9)
+        assert flight + 10 * one.crater_scale() / vn + (one.size_m() + spec.gap_m()) / (0.2 * one.speed_mps) \
+            <= t_group * (1 + 1e-12)
+    # one by one, nothing is set back and the file chains every particle
+    assert not _spec(n=5, group_size=3).setbacks_m().any()
+    from erosim.samples.erodent_file import erodent_block
+
+    with pytest.raises(ValueError, match="erodent 3: activate after_previous or with_previous, not both"):
+        erodent_block(3, 1.0, [0, 0, 0], [0, 0, 0], [], after_previous=True, with_previous=True)
+
+
 def test_an_impact_area_larger_than_the_target_is_refused():
     with pytest.raises(ValueError, match="impact area .* must fit on the target surface"):
         _spec(target_size_m=(50e-6, 400e-6, 200e-6))
@@ -109,6 +149,7 @@ isolated = false
     ("", "", "needs sample.impact_area_um"),
     ("", "impact_area_um = [100.0, 0.0]", "sample.impact_area_um.1"),
     ("", "impact_area_um = [100.0]", "sample.impact_area_um"),
+    ("", 'impact_area_um = [100.0, 100.0]\nlaunch = "all_at_once"', "sample.launch.*'one_by_one' or 'together'"),
     ("width_um = 600.0", "impact_area_um = [100.0, 100.0]", "give both target.width_um"),
 ])
 def test_bad_overlapping_scenes_name_the_item(target, extra, expected):
@@ -182,9 +223,41 @@ def test_two_groups_conserve_energy_count_their_mass_and_resume_from_the_restart
                                                                        rel=1e-3)
 
 
+def test_a_particle_turned_away_by_its_group_neighbour_counts_as_gone(tmp_path):
+    """Two 40 um cubes on an edge launched together at 90 deg onto the same point (20 um
+    spacing, seconds): the second, following the first down, meets it rebounding and is turned
+    away before it ever touches the target.  It is struck in flight (its velocity changes by far
+    more than 1 % before any target contact), and it has left once it is out of contact, rising
+    and above the start height, though it never struck: the group ends when both have gone,
+    long before its time limit, instead of waiting for an impact that never comes (and holding
+    back every later group).  The total energy stays within the run's 2 % guard through the
+    collision of the two (a transient of the penalty contact: 1.5 % measured for one sample
+    mid-collision) and within 1 % after it."""
+    particles = [SampleParticle(particle_id=10 + k, pieces=[_cube(40.0)], orientation_quaternion=ON_EDGE,
+                                speed_mps=110.0) for k in range(2)]
+    spec = OverlappingImpacts(particles=particles, erodent_density=3950.0, alpha_deg=90.0, spacing_m=20e-6,
+                              group_size=2, impact_area_m=(2e-6, 2e-6), seed=4, launch="together", group_time_s=30e-6)
+    overlapping.prepare(spec, tmp_path)
+    overlapping.run(tmp_path)
+    result = overlapping.analyze(tmp_path, make_plots=False)
+    s = result["summary"]
+    first, second = result["impacts"]
+    assert first["first_contact_time_s"] is not None and not first["struck_in_flight"]
+    assert second["first_contact_time_s"] is None and second["struck_in_flight"]
+    assert second["rebound_angle_deg"] > 0.0
+    assert s["groups_ended_at_time_limit"] == 0 and s["simulated_time_s"] < 0.5 * spec.group_time()
+    assert s["impacts_struck_in_flight"] == 1 and s["launch"] == "together"
+    assert s["energy_max_drift_percent"] < 2.0 and abs(s["energy_final_drift_percent"]) < 1.0
+    from erosim.analysis.erodents import COL, read_trajectories, trajectory_files
+
+    traj = read_trajectories(trajectory_files(tmp_path))
+    assert traj[10][0, COL["active"]] == 1 and traj[11][0, COL["active"]] == 1
+
+
 def test_the_reference_erosion_rate_scenes_have_its_settings():
-    """data/blasting_conditions.toml [overlapping]: 105 particles in groups of three over 100 x
-    100 um of a 600 x 600 um target at 15/30/45/60 deg, and 30 deg without thermal softening."""
+    """data/blasting_conditions.toml [overlapping]: 105 particles launched three at a time over
+    100 x 100 um of a 600 x 600 um target at 15/30/45/60 deg, and 30 deg without thermal
+    softening."""
     import tomllib
 
     from erosim.spec.scene import load_scene
@@ -195,6 +268,8 @@ def test_the_reference_erosion_rate_scenes_have_its_settings():
         scene = load_scene(path)
         s = scene.sample
         assert not s.isolated and s.n_particles == ref["particles_simulated"] and s.group_size == ref["groups_of"]
+        # "launched three at a time, each group after the last has finished"
+        assert s.launch == "together"
         assert list(s.impact_area_um) == ref["impact_area_um"]
         assert [scene.target.width_um] * 2 == ref["target_area_um"]
         angles.append(s.alpha_deg)

@@ -321,7 +321,13 @@ void FixErodent::activate_due()
   const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
   bool earlier_left = true;    // every erodent before e has struck and left (after_previous)
   for (size_t e = 0; e < bodies.size(); ++e) {
-    const bool due = bodies[e].activate_after_previous ? earlier_left : t >= bodies[e].activate_time * (1.0 - 1e-12);
+    bool due;
+    if (bodies[e].activate_with_previous)    // e > 0: the parser refuses it for the first
+      due = dyn[e - 1].active != 0;
+    else if (bodies[e].activate_after_previous)
+      due = earlier_left;
+    else
+      due = t >= bodies[e].activate_time * (1.0 - 1e-12);
     if (!dyn[e].active && due) {
       dyn[e].active = 1;
       dyn[e].checked = 0;
@@ -334,7 +340,9 @@ void FixErodent::activate_due()
 /* ----------------------------------------------------------------------
    erodent e has struck the target and left it: active, touched since its activation, out of
    contact now and moving away from the surface (+y in 2D, +z in 3D); contacts are summed over
-   the ranks, so every rank decides alike
+   the ranks, so every rank decides alike.  With leave_height, one turned away above it before
+   touching (by another erodent of its launch group) has left too: it would otherwise hold back
+   every later erodent for ever
 ------------------------------------------------------------------------- */
 
 bool FixErodent::has_left(size_t e) const
@@ -342,8 +350,9 @@ bool FixErodent::has_left(size_t e) const
   const auto &b = bodies[e];
   const int up = domain->dimension == 2 ? 1 : 2;
   const double v_up = up == 1 ? b.v.y : b.v.z;
-  if (!(dyn[e].active && dyn[e].touched && dyn[e].contacts == 0 && v_up > 0.0)) return false;
-  if (leave_height <= -1e299) return true;
+  const bool height_set = leave_height > -1e299;
+  if (!(dyn[e].active && (dyn[e].touched || height_set) && dyn[e].contacts == 0 && v_up > 0.0)) return false;
+  if (!height_set) return true;
   // a contact flickers off between the episodes of one impact: the lowest vertex must also be
   // above leave_height
   double r[3][3];

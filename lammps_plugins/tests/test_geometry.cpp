@@ -144,6 +144,16 @@ TEST(Parser, BuildsBodiesAndReportsLines)
   ErodentBody c;
   ASSERT_EQ(build_body(chained[0], 3, c), "");
   EXPECT_TRUE(c.activate_after_previous);
+  EXPECT_FALSE(c.activate_with_previous);
+  // a launch group: the second erodent comes with the first
+  std::vector<ErodentSpec> group;
+  ASSERT_EQ(parse_erodents("erodent 1 density 1 position 0 0 0 activate after_previous shape box 1 1 1 end\n"
+                           "erodent 2 density 1 position 2 0 0 activate with_previous shape box 1 1 1 end\n",
+                           group), "");
+  ErodentBody g;
+  ASSERT_EQ(build_body(group[1], 3, g), "");
+  EXPECT_TRUE(g.activate_with_previous);
+  EXPECT_FALSE(g.activate_after_previous);
 
   std::vector<ErodentSpec> bad;
   EXPECT_NE(parse_erodents("erodent 1\n density -3\nend\n", bad).find("line 2: erodent 1: density = -3 must be > 0"),
@@ -159,7 +169,11 @@ TEST(Parser, BuildsBodiesAndReportsLines)
             std::string::npos);
   bad.clear();
   EXPECT_NE(parse_erodents("erodent 1 density 1 position 0 0 0 activate later shape box 1 1 1 end\n", bad)
-                .find("expected a number for activate (a time, or after_previous), found 'later'"),
+                .find("expected a number for activate (a time, after_previous or with_previous), found 'later'"),
+            std::string::npos);
+  bad.clear();
+  EXPECT_NE(parse_erodents("erodent 7 density 1 position 0 0 0 activate with_previous shape box 1 1 1 end\n", bad)
+                .find("line 1: erodent 7: activate with_previous needs an erodent defined before it"),
             std::string::npos);
 }
 

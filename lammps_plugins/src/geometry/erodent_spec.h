@@ -12,6 +12,8 @@
 //     activate <t>             simulation time at which it starts to move and touch (default 0)
 //     | activate after_previous  when every erodent defined before it has struck the target
 //                              and left it (out of contact, moving away from the surface)
+//     | activate with_previous   in the same step as the erodent defined just before it (a
+//                              launch group; not allowed for the first erodent)
 //     shape rhomboid <A_deg> <h> <w>     | shape box <lx> <ly> <lz>
 //     | shape hull <n>  followed by n vertex lines "x y z" (convex hull of the points)
 //     | piece <nv> <nf>  followed by nv vertex lines "x y z" and nf face lines
@@ -40,6 +42,7 @@ struct ErodentSpec {
   Quat orientation;
   double activate_time = 0.0;
   bool activate_after_previous = false;
+  bool activate_with_previous = false;
   std::vector<ConvexPiece> pieces;
   int line = 0;    // where it was defined, for messages
 };
@@ -55,6 +58,7 @@ struct ErodentBody {
   Quat q;                         // principal frame -> lab
   double activate_time = 0.0;
   bool activate_after_previous = false;    // instead of activate_time
+  bool activate_with_previous = false;     // instead of activate_time: with the erodent before
 };
 
 class TokenStream {
@@ -154,8 +158,16 @@ inline std::string parse_erodents(const std::string &text, std::vector<ErodentSp
       } else if (k == "activate" && ts.peek() == "after_previous") {
         ts.next();
         e.activate_after_previous = true;
+        e.activate_with_previous = false;
+      } else if (k == "activate" && ts.peek() == "with_previous") {
+        ts.next();
+        if (out.empty())
+          return fail(kl, who + ": activate with_previous needs an erodent defined before it (this is the first)");
+        e.activate_with_previous = true;
+        e.activate_after_previous = false;
       } else if (k == "activate") {
-        if (!(err = number("activate (a time, or after_previous)", e.activate_time)).empty()) return err;
+        if (!(err = number("activate (a time, after_previous or with_previous)", e.activate_time)).empty()) return err;
+        e.activate_after_previous = e.activate_with_previous = false;
         if (e.activate_time < 0.0) return fail(kl, who + ": activate time must be >= 0");
       } else if (k == "quaternion") {
         Quat q;
@@ -314,6 +326,7 @@ inline std::string build_body(const ErodentSpec &spec, int dimension, ErodentBod
   body.L = angular_momentum(body.q, spec.omega, body.principal);
   body.activate_time = spec.activate_time;
   body.activate_after_previous = spec.activate_after_previous;
+  body.activate_with_previous = spec.activate_with_previous;
   if (dimension == 2) {
     body.x.z = 0.0;
     body.v.z = 0.0;

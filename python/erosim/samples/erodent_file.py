@@ -22,16 +22,22 @@ def _nums(values) -> str:
 
 
 def erodent_block(erodent_id: int, density: float, position_m, velocity_mps, pieces_m,
-                  quaternion=None, activate_s: float | None = None, after_previous: bool = False) -> list[str]:
+                  quaternion=None, activate_s: float | None = None, after_previous: bool = False,
+                  with_previous: bool = False) -> list[str]:
     """Lines of one erodent block: pieces as (vertices in metres, faces) in the shape's own frame
     (any origin: fix erodent places the centroid at ``position_m``); ``after_previous``: it is
-    activated when every erodent before it has struck and left (instead of at ``activate_s``)."""
+    activated when every erodent before it has struck and left, ``with_previous``: with the
+    erodent just before it (either instead of at ``activate_s``)."""
+    if after_previous and with_previous:
+        raise ValueError(f"erodent {erodent_id}: activate after_previous or with_previous, not both")
     lines = [f"erodent {int(erodent_id)}", f"  density {float(density)!r}", f"  position {_nums(position_m)}"]
     if quaternion is not None:
         lines.append(f"  quaternion {_nums(quaternion)}")
     lines.append(f"  velocity {_nums(velocity_mps)}")
     if after_previous:
         lines.append("  activate after_previous")
+    elif with_previous:
+        lines.append("  activate with_previous")
     elif activate_s is not None:
         lines.append(f"  activate {float(activate_s)!r}")
     for verts, faces in pieces_m:

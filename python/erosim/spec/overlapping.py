@@ -2,15 +2,23 @@
 ``sample.isolated = false``): the reference study's erosion-rate scene.
 
 The particles land at points drawn uniformly over an impact area about the origin, in launch
-groups (one dose-curve point and one restart per group).  The particles (a few hundred um) are
-larger than the impact area (100 um in the reference scene); fix erodent lets them collide, but
-a rebounding flake in the next one's path would make the dose depend on those collisions, so two
-of them are never near the surface together: each particle starts four
-spacings above its impact point and is activated when the one before has struck and left
-(fix erodent ``activate after_previous``), and a group ends when its last particle has left.
-A group is cut off at the latest at g * group_time, a schedule with generous allowances.
-The target surface is z = 0, the particles fly
-along +x and down, as in the isolated scene (spec.isolated), whose geometry each particle reuses.
+groups (one dose-curve point and one restart per group).  Two launches (``launch``):
+
+* ``one_by_one`` (default): each particle starts four spacings above its impact point and is
+  activated when the one before has struck and left (fix erodent ``activate after_previous``).
+  The particles (a few hundred um) are larger than the impact area (100 um in the reference
+  scene), so no two are near the surface together and the dose does not depend on collisions
+  between them.
+* ``together``: the reference study's "three at a time".  The members of a group are activated
+  together when every particle before has left (``after_previous``, then ``with_previous``);
+  each member after the first starts further back along the common flight path, just far enough
+  that its bounding sphere clears those of the members before it by one spacing, so they arrive
+  one behind the other and a rebounding particle can strike the next (fix erodent's contact
+  between erodents).
+
+A group ends when all its particles have left, at the latest at g * group_time, a schedule with
+generous allowances.  The target surface is z = 0, the particles fly along +x and down, as in
+the isolated scene (spec.isolated), whose geometry each particle reuses.
 """
 
 from __future__ import annotations
@@ -46,6 +54,9 @@ class OverlappingImpacts(TargetPhysics):
     target_material: str = Field("al6061_t6", pattern=r"^[A-Za-z0-9_]{1,64}$")
     spacing_m: float = Field(5e-6, gt=0.0, le=1e-3)
     group_size: int = Field(3, ge=1, le=1000)
+    launch: Literal["one_by_one", "together"] = Field(
+        "one_by_one", description="one_by_one: each particle when the one before has left; together: a group's "
+                                  "particles at once, one behind the other, when the group before has left")
     impact_area_m: tuple[float, float] = Field(description="impact points uniform over this x by y area")
     seed: int = Field(ge=0, le=2**63 - 1)
     target_size_m: tuple[float, float, float] | None = Field(None, description="None: sized automatically")
@@ -107,39 +118,78 @@ class OverlappingImpacts(TargetPhysics):
         """Particle k's flight from its activation to the surface, and a generous time for its
         contact and for its rebound to lift it clear: ten crater scales at its normal speed (a
         rigid-plastic indentation to about one crater scale lasts about two), plus its size and
-        the start height at a fifth of its speed.  Only a time limit: the next particle comes
-        when this one has left."""
+        the start height at a fifth of its speed.  Only a time limit: the next particle (or
+        group) comes when this one has left."""
         one = self.single(k)
-        vn = one.speed_mps * math.sin(math.radians(self.alpha_deg))
-        return self.gap_m() / vn, 10.0 * one.crater_scale() / vn + (one.size_m() + self.gap_m()) / (0.2 * one.speed_mps)
+        sin_a = math.sin(math.radians(self.alpha_deg))
+        vn = one.speed_mps * sin_a
+        setback = self._group_setbacks_m(k // self.group_size)[k % self.group_size]
+        flight = (self.gap_m() + setback * sin_a) / vn
+        return flight, 10.0 * one.crater_scale() / vn + (one.size_m() + self.gap_m()) / (0.2 * one.speed_mps)
 
     def _offsets_in_group_s(self) -> list[float]:
-        """Each particle's latest activation after the start of its group: the one before has had
-        its flight, contact allowance and rebound."""
+        """Each particle's latest activation after the start of its group: one by one, the one
+        before has had its flight, contact allowance and rebound; together, at once."""
         out, t = [], 0.0
         for k in range(self.n_particles):
             if k % self.group_size == 0:
                 t = 0.0
             out.append(t)
-            flight, contact = self._flight_and_contact_s(k)
-            t += flight + contact
+            if self.launch == "one_by_one":
+                t += sum(self._flight_and_contact_s(k))
         return out
 
     def group_time(self) -> float:
-        """The time limit of a group: its members' flights and allowances end to end, the longest
-        group's (group g is cut off at g * group_time at the latest)."""
+        """The time limit of a group: the longest of its members' activation offset, flight and
+        allowance, over every group (group g is cut off at g * group_time at the latest)."""
         if self.group_time_s:
             return self.group_time_s
         offsets = self._offsets_in_group_s()
-        last = [k for k in range(self.n_particles) if k % self.group_size == self.group_size - 1
-                or k == self.n_particles - 1]
-        return max(offsets[k] + sum(self._flight_and_contact_s(k)) for k in last)
+        return max(off + sum(self._flight_and_contact_s(k)) for k, off in enumerate(offsets))
 
     def activation_times_s(self) -> np.ndarray:
         """The latest activation of each particle under the time limits (the actual one comes
-        when the particle before has left: fix erodent activate after_previous)."""
+        when every particle before has left, fix erodent activate after_previous; together, the
+        members of a group with its first, with_previous)."""
         t_group = self.group_time()
         return np.array([(k // self.group_size) * t_group + off for k, off in enumerate(self._offsets_in_group_s())])
+
+    def bounding_radius_m(self, k: int) -> float:
+        """Particle k's largest vertex distance from its centroid."""
+        return max(float(np.linalg.norm(v, axis=1).max()) for v in self.single(k).lab_vertices_m())
+
+    def _group_setbacks_m(self, g: int) -> np.ndarray:
+        """How far back along the flight path each member of group g starts beyond its own place
+        (zeros one by one).  Together, member j goes back by the least s >= 0 beyond which its
+        bounding sphere clears every earlier member's by one spacing: with the common flight
+        direction u, |d - s u| >= R_i + R_j + dx for every s past the larger root of that
+        quadratic in s (d: member j's place less member i's start).  All fly the same way, so a
+        clear start stays clear until one is turned by an impact (or a faster one gains on a
+        slower)."""
+        members = range(g * self.group_size, min((g + 1) * self.group_size, self.n_particles))
+        back = np.zeros(len(members))
+        if self.launch == "one_by_one":
+            return back
+        u = self._flight_direction()
+        places = [self._place_m(k) for k in members]
+        radii = [self.bounding_radius_m(k) for k in members]
+        for j in range(len(members)):
+            for i in range(j):
+                d = places[j] - (places[i] - back[i] * u)
+                reach = radii[i] + radii[j] + self.spacing_m
+                du = float(d @ u)
+                disc = du * du - float(d @ d) + reach * reach
+                if disc > 0.0:
+                    back[j] = max(back[j], du + math.sqrt(disc))
+        return back
+
+    def setbacks_m(self) -> np.ndarray:
+        """Every particle's setback along its flight path (see _group_setbacks_m)."""
+        return np.concatenate([self._group_setbacks_m(g) for g in range(self.n_groups)])
+
+    def _flight_direction(self) -> np.ndarray:
+        a = math.radians(self.alpha_deg)
+        return np.array([math.cos(a), 0.0, -math.sin(a)])
 
     def impact_points_m(self) -> np.ndarray:
         """Where each particle's lowest vertex reaches the surface (x, y), from the seed."""
@@ -147,14 +197,20 @@ class OverlappingImpacts(TargetPhysics):
         ax, ay = self.impact_area_m
         return rng.uniform(-0.5, 0.5, (self.n_particles, 2)) * np.array([ax, ay])
 
-    def start_positions_m(self) -> np.ndarray:
-        """Centroids at activation: each particle placed as in its isolated impact (lowest vertex
-        one spacing up), moved to its impact point and back along its flight path until its
-        lowest vertex is gap_m() above the surface."""
+    def _place_m(self, k: int) -> np.ndarray:
+        """Particle k's centroid one by one: placed as in its isolated impact (lowest vertex one
+        spacing up), moved to its impact point and back along its flight path until its lowest
+        vertex is gap_m() above the surface."""
         cot = 1.0 / math.tan(math.radians(self.alpha_deg))
         lift = self.gap_m() - self.spacing_m
-        return np.array([self.single(k).start_position_m() + np.array([x - lift * cot, y, lift])
-                         for k, (x, y) in enumerate(self.impact_points_m())])
+        x, y = self.impact_points_m()[k]
+        return self.single(k).start_position_m() + np.array([x - lift * cot, y, lift])
+
+    def start_positions_m(self) -> np.ndarray:
+        """Centroids at activation: each particle's place moved back along the flight path by its
+        setback (together: behind the members of its group before it)."""
+        places = np.array([self._place_m(k) for k in range(self.n_particles)])
+        return places - self.setbacks_m()[:, None] * self._flight_direction()
 
     def crater_scale(self) -> float:
         return max(self.single(k).crater_scale() for k in range(self.n_particles))
@@ -192,13 +248,15 @@ class OverlappingImpacts(TargetPhysics):
         from ..samples.erodent_file import erodent_block
 
         lines = [f"# written by erosim (spec.overlapping): {self.n_particles} particles in groups of "
-                 f"{self.group_size}, seed {self.seed}; SI units"]
+                 f"{self.group_size} launched {self.launch}, seed {self.seed}; SI units"]
         starts = self.start_positions_m()
         for k in range(self.n_particles):
             one = self.single(k)
             pieces = [(verts, piece.faces) for piece, verts in zip(one.pieces, one.lab_vertices_m())]
+            with_previous = self.launch == "together" and k % self.group_size != 0
             lines += erodent_block(one.particle_id, self.erodent_density, starts[k], one.velocity_mps(), pieces,
-                                   activate_s=0.0, after_previous=k > 0)
+                                   activate_s=0.0, after_previous=k > 0 and not with_previous,
+                                   with_previous=with_previous)
         return "\n".join(lines) + "\n"
 
     def top_m(self) -> float:

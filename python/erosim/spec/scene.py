@@ -97,7 +97,12 @@ class Sample(_Section):
     alpha_deg: float = Field(90.0, gt=0.0, le=90.0)
     material: str = Field("alumina", pattern=r"^[A-Za-z0-9_]{1,64}$")
     isolated: bool = Field(True, description="false: overlapping impacts of the particles on one target, in groups")
-    group_size: int = Field(3, ge=1, le=1000, description="overlapping: particles launched together")
+    group_size: int = Field(3, ge=1, le=1000, description="overlapping: particles per launch group (one dose "
+                                                            "point and one restart each)")
+    launch: Literal["one_by_one", "together"] = Field(
+        "one_by_one", description="overlapping: one_by_one, each particle when the one before has left; together, "
+                                  "a group's particles at once, one behind the other (the reference study's three at a "
+                                  "time), so a rebounding particle can strike the next")
     impact_area_um: tuple[Length_um, Length_um] | None = Field(
         None, description="overlapping: impact points uniform over this x by y area about the target centre")
     group_time_us: float | None = Field(None, gt=0.0, le=1.0e6, description="overlapping: None from the sizes and speeds")

@@ -114,6 +114,12 @@ def impacts(trajectories: dict, spec: OverlappingImpacts, groups: int) -> list[d
                         0.5 * spec.single(k).size_m())
         rebound = float(np.linalg.norm(v_out))
         touched = active[active[:, COL["contacts"]] > 0]
+        # the particle launched next: the next one, or together the first of the next group
+        following = k + 1 if spec.launch == "one_by_one" else (k // spec.group_size + 1) * spec.group_size
+        # struck in flight (by another erodent of its group): its velocity changed by more than
+        # 1 % of its speed before its first contact with the target (or it never touched it)
+        flown = active[active[:, COL["time"]] < touched[0, COL["time"]]] if len(touched) else active
+        v_flown = flown[-1, [COL["vx"], COL["vy"], COL["vz"]]] if len(flown) else v_in
         out.append({"particle_id": particle.particle_id, "group": k // spec.group_size + 1,
                     "impact_speed_mps": float(np.linalg.norm(v_in)),
                     "rebound_speed_mps": rebound,
@@ -123,10 +129,11 @@ def impacts(trajectories: dict, spec: OverlappingImpacts, groups: int) -> list[d
                     "primary_spin_change_rad_per_s": turn["primary_spin_change_rad_per_s"],
                     "first_contact_time_s": float(touched[0, COL["time"]]) if len(touched) else None,
                     "last_contact_time_s": float(touched[-1, COL["time"]]) if len(touched) else None,
-                    # struck again after the next one was activated (a tumbling second strike)
-                    "in_contact_when_next_activated": bool(len(touched) and k + 1 < len(ids)
-                                                           and ids[k + 1] in activated
-                                                           and touched[-1, COL["time"]] > activated[ids[k + 1]])})
+                    "struck_in_flight": bool(np.linalg.norm(v_flown - v_in) > 0.01 * np.linalg.norm(v_in)),
+                    # struck again after the next launch was activated (a tumbling second strike)
+                    "in_contact_when_next_activated": bool(len(touched) and following < len(ids)
+                                                           and ids[following] in activated
+                                                           and touched[-1, COL["time"]] > activated[ids[following]])})
     return out
 
 
@@ -163,6 +170,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         "erosion_rate_mm3_per_g": 1e6 * float(removed[-1]) / density / float(launched[-1]),
         "fraction_tumbling_forward": senses.count("forward") / len(senses) if senses else None,
         "impacts_in_contact_when_next_activated": sum(h["in_contact_when_next_activated"] for h in hits),
+        "impacts_struck_in_flight": sum(h["struck_in_flight"] for h in hits),
+        "launch": spec.launch,
         "groups_ended_at_time_limit": sum(bool(g["ended_at_time_limit"]) for g in groups),
         "simulated_time_s": groups[-1]["end_time_s"],
         **surface, "seed": spec.seed, "particles": int(last.natoms),

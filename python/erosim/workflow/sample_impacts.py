@@ -95,7 +95,7 @@ def overlapping_spec(scene: Scene, sample: dict) -> OverlappingImpacts:
         size = (1e-6 * t.width_um, 1e-6 * t.width_um, 1e-6 * t.depth_um)
     return OverlappingImpacts(
         particles=members, erodent_density=rigid_material(s.material).density, alpha_deg=s.alpha_deg,
-        target_material=t.material, spacing_m=1e-6 * t.spacing_um, group_size=s.group_size,
+        target_material=t.material, spacing_m=1e-6 * t.spacing_um, group_size=s.group_size, launch=s.launch,
         impact_area_m=tuple(1e-6 * a for a in s.impact_area_um), seed=s.seed, target_size_m=size,
         boundary=t.boundary or "absorbing",
         group_time_s=None if s.group_time_us is None else 1e-6 * s.group_time_us, dump_every=s.dump_every,
