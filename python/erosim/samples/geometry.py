@@ -5,14 +5,18 @@ from __future__ import annotations
 import numpy as np
 
 
-def polygon_area(pts: np.ndarray) -> float:
-    """Signed area (counter-clockwise positive) by the shoelace formula."""
-    x, y = pts[:, 0], pts[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+def polygon_area(pts: np.ndarray):
+    """Signed area (counter-clockwise positive) by the shoelace formula: a float for one polygon
+    (n x 2), an array for a stack of them (... x n x 2, as the candidate pool's quads)."""
+    x, y = pts[..., 0], pts[..., 1]
+    area = 0.5 * ((x * np.roll(y, -1, axis=-1)).sum(axis=-1) - (y * np.roll(x, -1, axis=-1)).sum(axis=-1))
+    return float(area) if np.ndim(area) == 0 else area
 
 
-def polygon_perimeter(pts: np.ndarray) -> float:
-    return float(np.linalg.norm(pts - np.roll(pts, -1, axis=0), axis=1).sum())
+def polygon_perimeter(pts: np.ndarray):
+    """Perimeter: a float for one polygon, an array for a stack (as polygon_area)."""
+    edges = np.linalg.norm(pts - np.roll(pts, -1, axis=-2), axis=-1).sum(axis=-1)
+    return float(edges) if np.ndim(edges) == 0 else edges
 
 
 def _segments_cross(p1, p2, p3, p4) -> bool:

@@ -168,8 +168,8 @@ def generate(n: int, seed: int, stats: PowderStats | None = None, density: float
         k = int(np.argmax([c for _, _, c in stats.roundness_bins]))
         quota[k] += 1 if quota.sum() < n else -1
     quads, _ = _candidate_pool(rng, stats, max(40000, 80 * n), area_range=_area_range(stats, match))
-    areas = np.array([polygon_area(q) for q in quads])
-    rounds = np.array([4 * math.pi * a / polygon_perimeter(q) ** 2 for q, a in zip(quads, areas)])
+    areas = polygon_area(quads)
+    rounds = 4 * math.pi * areas / polygon_perimeter(quads) ** 2
     # importance weights: the measured area density over the pool's area density within the same
     # roundness bin (area and roundness are taken as independent in the measured powder)
     target = _target_density(areas, stats, match)
