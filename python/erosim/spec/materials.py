@@ -6,6 +6,7 @@ filled from them by :meth:`TargetMaterial.template_values`, the only place the t
 
 from __future__ import annotations
 
+import copy
 import math
 import tomllib
 from pathlib import Path
@@ -136,11 +137,22 @@ INFORMATIONAL = {"description", "poisson_ratio", "tensile_failure_strain", "brin
 
 
 def _load(path: Path) -> dict:
+    """The parsed file, a fresh copy each call; parsed again only when its text has changed (a
+    scene of a hundred particles asks for its target material a few hundred times)."""
     text = read_user_text(path, "material", MAX_MATERIAL_BYTES)
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"material file {path}: not valid TOML: {exc}") from None
+    if text not in _PARSED:
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"material file {path}: not valid TOML: {exc}") from None
+        if len(_PARSED) >= 8:
+            _PARSED.clear()
+        _PARSED[text] = data
+    return copy.deepcopy(_PARSED[text])
+
+
+# file text -> parsed TOML (a few files: data/materials.toml and a calibration's fit)
+_PARSED: dict[str, dict] = {}
 
 
 def _entry(name: str, path: Path) -> dict:
