@@ -166,6 +166,33 @@ def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatc
     assert not (tmp_path / "other.json").exists()
 
 
+def test_resume_keeps_the_rows_of_a_report_made_with_another_target_material(tmp_path, monkeypatch):
+    """--materials F --target-material T with --resume: the earlier report's rows ran on T too, so
+    they are kept (before, its CSV's own target column was compared with T and every row was
+    dropped without a word, and all of them ran again)."""
+    import tomllib
+
+    import erosim.cli.validate as validate
+    from erosim.calibration.toml_out import dumps
+    from erosim.spec.materials import MATERIALS
+
+    renamed = tmp_path / "renamed.toml"
+    renamed.write_text(dumps({"al_renamed": tomllib.loads(MATERIALS.read_text())["al6061_t6"]}))
+    options = ["--materials", str(renamed), "--target-material", "al_renamed", "--out", str(tmp_path / "runs"),
+               "--workers", "1"]
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    monkeypatch.setattr(validate, "_run_case", _run_point)
+    first = tmp_path / "first.json"
+    assert cli(["validate", "rhomboid", str(cases), "--points", "1", "-o", str(first), *options]) == 0
+    done = tmp_path / "done.json"
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(first), "--points", "2", "-o", str(done),
+                *options]) == 0
+    row1, row2 = json.loads(done.read_text())["rows"]
+    assert row1["run_dir"] == json.loads(first.read_text())["rows"][0]["run_dir"] and row1["depth_um"] == 200.0
+    assert row2["depth_um"] == 200.0 and row2["run_dir"] != row1["run_dir"]
+
+
 def test_reanalyze_takes_kept_rows_through_this_analysis(tmp_path, monkeypatch):
     """--resume R --reanalyze: a kept row whose run directory still holds its final dump is
     analysed again (its CPU time stays the run's); one whose directory is gone is taken as it is,
