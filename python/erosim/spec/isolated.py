@@ -49,12 +49,11 @@ def pieces_centroid(pieces: list[Piece]) -> tuple[np.ndarray, float]:
     total, moment = 0.0, np.zeros(3)
     for p in pieces:
         v = np.asarray(p.vertices_um, dtype=float)
-        for f in p.faces:
-            for k in range(1, len(f) - 1):
-                a, b, c = v[f[0]], v[f[k]], v[f[k + 1]]
-                vol = np.dot(a, np.cross(b, c)) / 6.0
-                total += vol
-                moment += vol * (a + b + c) / 4.0
+        fans = np.array([(f[0], f[k], f[k + 1]) for f in p.faces for k in range(1, len(f) - 1)])
+        a, b, c = v[fans[:, 0]], v[fans[:, 1]], v[fans[:, 2]]
+        vol = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0      # all the fan's tetrahedra at once
+        total += float(vol.sum())
+        moment += (vol[:, None] * (a + b + c)).sum(axis=0) / 4.0
     if not total > 0.0:
         raise ValueError("the particle's pieces enclose no volume (inside-out or degenerate faces)")
     return moment / total, total

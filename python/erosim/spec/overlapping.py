@@ -114,68 +114,69 @@ class OverlappingImpacts(TargetPhysics):
         2D sequence: four spacings, above the lips of earlier craters)."""
         return 4.0 * self.spacing_m
 
-    def _flight_and_contact_s(self, k: int) -> tuple[float, float]:
-        """Particle k's flight from its activation to the surface, and a generous time for its
-        contact and for its rebound to lift it clear: ten crater scales at its normal speed (a
-        rigid-plastic indentation to about one crater scale lasts about two), plus its size and
-        the start height at a fifth of its speed.  Only a time limit: the next particle (or
-        group) comes when this one has left."""
+    def _flight_and_contact_s(self, k: int, setback_m: float) -> tuple[float, float]:
+        """Particle k's flight from its activation to the surface (setback_m: how far back along
+        its path it starts, setbacks_m()), and a generous time for its contact and for its
+        rebound to lift it clear: ten crater scales at its normal speed (a rigid-plastic
+        indentation to about one crater scale lasts about two), plus its size and the start
+        height at a fifth of its speed.  Only a time limit: the next particle (or group) comes
+        when this one has left."""
         one = self.single(k)
         sin_a = math.sin(math.radians(self.alpha_deg))
         vn = one.speed_mps * sin_a
-        setback = self._group_setbacks_m(k // self.group_size)[k % self.group_size]
-        flight = (self.gap_m() + setback * sin_a) / vn
+        flight = (self.gap_m() + setback_m * sin_a) / vn
         return flight, 10.0 * one.crater_scale() / vn + (one.size_m() + self.gap_m()) / (0.2 * one.speed_mps)
 
-    def _offsets_in_group_s(self) -> list[float]:
-        """Each particle's latest activation after the start of its group: one by one, the one
-        before has had its flight, contact allowance and rebound; together, at once."""
-        out, t = [], 0.0
+    def _schedule_s(self) -> tuple[list[float], list[float]]:
+        """Each particle's latest activation after the start of its group (one by one, the one
+        before has had its flight, contact allowance and rebound; together, at once) and its
+        own flight plus allowance.  The setbacks are computed once here, not per particle."""
+        setbacks = self.setbacks_m()
+        offsets, spans, t = [], [], 0.0
         for k in range(self.n_particles):
             if k % self.group_size == 0:
                 t = 0.0
-            out.append(t)
+            span = sum(self._flight_and_contact_s(k, float(setbacks[k])))
+            offsets.append(t)
+            spans.append(span)
             if self.launch == "one_by_one":
-                t += sum(self._flight_and_contact_s(k))
-        return out
+                t += span
+        return offsets, spans
 
     def group_time(self) -> float:
         """The time limit of a group: the longest of its members' activation offset, flight and
         allowance, over every group (group g is cut off at g * group_time at the latest)."""
         if self.group_time_s:
             return self.group_time_s
-        offsets = self._offsets_in_group_s()
-        return max(off + sum(self._flight_and_contact_s(k)) for k, off in enumerate(offsets))
+        offsets, spans = self._schedule_s()
+        return max(off + span for off, span in zip(offsets, spans))
 
     def activation_times_s(self) -> np.ndarray:
         """The latest activation of each particle under the time limits (the actual one comes
         when every particle before has left, fix erodent activate after_previous; together, the
         members of a group with its first, with_previous)."""
         t_group = self.group_time()
-        return np.array([(k // self.group_size) * t_group + off for k, off in enumerate(self._offsets_in_group_s())])
+        offsets, _ = self._schedule_s()
+        return np.array([(k // self.group_size) * t_group + off for k, off in enumerate(offsets)])
 
     def bounding_radius_m(self, k: int) -> float:
         """Particle k's largest vertex distance from its centroid."""
         return max(float(np.linalg.norm(v, axis=1).max()) for v in self.single(k).lab_vertices_m())
 
-    def _group_setbacks_m(self, g: int) -> np.ndarray:
-        """How far back along the flight path each member of group g starts beyond its own place
-        (zeros one by one).  Together, member j goes back by the least s >= 0 beyond which its
-        bounding sphere clears every earlier member's by one spacing: with the common flight
-        direction u, |d - s u| >= R_i + R_j + dx for every s past the larger root of that
-        quadratic in s (d: member j's place less member i's start).  All fly the same way, so a
-        clear start stays clear until one is turned by an impact (or a faster one gains on a
-        slower)."""
-        members = range(g * self.group_size, min((g + 1) * self.group_size, self.n_particles))
+    def _group_setbacks_m(self, members: range, places: np.ndarray) -> np.ndarray:
+        """How far back along the flight path each of the members (one group) starts beyond its
+        own place (places: every particle's, _places_m()).  Member j goes back by the least
+        s >= 0 beyond which its bounding sphere clears every earlier member's by one spacing:
+        with the common flight direction u, |d - s u| >= R_i + R_j + dx for every s past the
+        larger root of that quadratic in s (d: member j's place less member i's start).  All fly
+        the same way, so a clear start stays clear until one is turned by an impact (or a faster
+        one gains on a slower)."""
         back = np.zeros(len(members))
-        if self.launch == "one_by_one":
-            return back
         u = self._flight_direction()
-        places = [self._place_m(k) for k in members]
         radii = [self.bounding_radius_m(k) for k in members]
-        for j in range(len(members)):
-            for i in range(j):
-                d = places[j] - (places[i] - back[i] * u)
+        for j, kj in enumerate(members):
+            for i, ki in enumerate(members[:j]):
+                d = places[kj] - (places[ki] - back[i] * u)
                 reach = radii[i] + radii[j] + self.spacing_m
                 du = float(d @ u)
                 disc = du * du - float(d @ d) + reach * reach
@@ -183,9 +184,16 @@ class OverlappingImpacts(TargetPhysics):
                     back[j] = max(back[j], du + math.sqrt(disc))
         return back
 
-    def setbacks_m(self) -> np.ndarray:
-        """Every particle's setback along its flight path (see _group_setbacks_m)."""
-        return np.concatenate([self._group_setbacks_m(g) for g in range(self.n_groups)])
+    def setbacks_m(self, places: np.ndarray | None = None) -> np.ndarray:
+        """Every particle's setback along its flight path: zeros one by one; together, each
+        group's members behind one another (_group_setbacks_m).  places: _places_m(), if the
+        caller has them already."""
+        if self.launch == "one_by_one":
+            return np.zeros(self.n_particles)
+        places = self._places_m() if places is None else places
+        return np.concatenate([self._group_setbacks_m(range(g * self.group_size,
+                                                            min((g + 1) * self.group_size, self.n_particles)), places)
+                               for g in range(self.n_groups)])
 
     def _flight_direction(self) -> np.ndarray:
         a = math.radians(self.alpha_deg)
@@ -197,20 +205,21 @@ class OverlappingImpacts(TargetPhysics):
         ax, ay = self.impact_area_m
         return rng.uniform(-0.5, 0.5, (self.n_particles, 2)) * np.array([ax, ay])
 
-    def _place_m(self, k: int) -> np.ndarray:
-        """Particle k's centroid one by one: placed as in its isolated impact (lowest vertex one
-        spacing up), moved to its impact point and back along its flight path until its lowest
-        vertex is gap_m() above the surface."""
+    def _places_m(self) -> np.ndarray:
+        """Every particle's centroid one by one: placed as in its isolated impact (lowest vertex
+        one spacing up), moved to its impact point and back along its flight path until its
+        lowest vertex is gap_m() above the surface.  The impact points are drawn once."""
         cot = 1.0 / math.tan(math.radians(self.alpha_deg))
         lift = self.gap_m() - self.spacing_m
-        x, y = self.impact_points_m()[k]
-        return self.single(k).start_position_m() + np.array([x - lift * cot, y, lift])
+        points = self.impact_points_m()
+        return np.array([self.single(k).start_position_m() + np.array([x - lift * cot, y, lift])
+                         for k, (x, y) in enumerate(points)])
 
     def start_positions_m(self) -> np.ndarray:
         """Centroids at activation: each particle's place moved back along the flight path by its
         setback (together: behind the members of its group before it)."""
-        places = np.array([self._place_m(k) for k in range(self.n_particles)])
-        return places - self.setbacks_m()[:, None] * self._flight_direction()
+        places = self._places_m()
+        return places - self.setbacks_m(places)[:, None] * self._flight_direction()
 
     def crater_scale(self) -> float:
         return max(self.single(k).crater_scale() for k in range(self.n_particles))
