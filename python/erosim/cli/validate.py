@@ -187,12 +187,8 @@ def main(args) -> int:
                 "thermal_softening": True, "damage": True,
                 "friction": 0.1, "cases": str(args.cases), "versions": versions(),
                 **_material_settings(cases)}
-    # the earlier report's cases pass through the same --materials/--target-material mapping,
-    # else a mapped target column would differ from its CSV and drop every row silently
-    def remap(rows):
-        return apply_materials(rows, getattr(args, "materials", None), getattr(args, "target_material", None))
-
-    kept = resumed_rows(args.resume, settings, cases, remap) if getattr(args, "resume", None) else {}
+    kept = resumed_rows(args.resume, settings, cases, getattr(args, "materials", None),
+                        getattr(args, "target_material", None)) if getattr(args, "resume", None) else {}
     if getattr(args, "reanalyze", False):
         if not kept:
             raise ValueError("--reanalyze: needs --resume REPORT with completed rows")
@@ -256,8 +252,12 @@ RESUME_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "rate_
                    "thermal_softening", "damage", "friction", "target_materials", "materials_file")
 
 
-def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict], remap=None) -> dict[int, dict]:
+def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict], materials: str | None = None,
+                 target_material: str | None = None) -> dict[int, dict]:
     """The completed rows of an earlier report, by point, for the cases whose inputs match.
+    materials, target_material: this run's --materials/--target-material; the earlier report's
+    cases pass through the same mapping (apply_materials), else a mapped target would differ from
+    its CSV's target column and drop every row without a word.
 
     Refused when a setting differs (naming it), so rows of different models never share a report.
     A row is kept when it has no error and its case's inputs (speed, angles, shape) are unchanged;
@@ -274,8 +274,8 @@ def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict], rem
     by_point = {int(c["point"]): c for c in cases}
     old_cases = {}
     try:
-        old_read = read_cases(old_settings["cases"])
-        old_cases = {int(c["point"]): c for c in (remap(old_read) if remap else old_read)}
+        old_read = apply_materials(read_cases(old_settings["cases"]), materials, target_material)
+        old_cases = {int(c["point"]): c for c in old_read}
     except (OSError, ValueError, KeyError):
         pass                              # the old case file is gone: the row's own measured values are checked
     kept = {}
