@@ -201,6 +201,39 @@ TEST(MaterialPoint, FailedPointCarriesNoTensionNorShear)
   EXPECT_GT(st.p, 0.0);
 }
 
+TEST(MaterialPoint, FailedPointPulledApartStopsAtTheDensityFloor)
+{
+  // 100 steps of free expansion at tr(D) dt = 0.3 would take the density to rho0 e^-30: a
+  // failed point stops at FAILED_MIN_DENSITY rho0 with no stress, so no work and no change of
+  // energy; an intact point follows continuity exactly, and so does a failed one compressed
+  Material m = al6061();
+  Mat3 l;
+  l.m[0][0] = l.m[1][1] = l.m[2][2] = 1.0e6;
+  const double dt = 1.0e-7;
+  PointState failed;
+  failed.rho = m.rho0;
+  failed.T = 600.0;
+  failed.e = 3.0e5;
+  failed.D = 1.0;
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(update_material_point(m, l, dt, failed), PointStatus::Ok);
+  EXPECT_EQ(failed.rho, FAILED_MIN_DENSITY * m.rho0);
+  EXPECT_EQ(failed.p, 0.0);
+  EXPECT_EQ(von_mises(failed.s), 0.0);
+  EXPECT_NEAR(failed.e, 3.0e5, 1e-9 * 3.0e5);
+  PointState intact;
+  intact.rho = m.rho0;
+  intact.T = 296.0;
+  ASSERT_EQ(update_material_point(m, l, dt, intact), PointStatus::Ok);
+  EXPECT_NEAR(intact.rho, m.rho0 * std::exp(-0.3), 1e-12 * m.rho0);
+  PointState squeezed;
+  squeezed.rho = 0.6 * m.rho0;
+  squeezed.D = 1.0;
+  Mat3 c;
+  c.m[0][0] = -1.0e5;
+  ASSERT_EQ(update_material_point(m, c, dt, squeezed), PointStatus::Ok);
+  EXPECT_NEAR(squeezed.rho, 0.6 * m.rho0 * std::exp(0.01), 1e-12 * m.rho0);
+}
+
 TEST(MaterialPoint, FailedPointSignalSpeedHasNoShearTerm)
 {
   // intact: sqrt(dp/drho + 4G/(3 rho)); failed: the bulk term alone, c0 at rest density, and

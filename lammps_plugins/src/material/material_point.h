@@ -2,7 +2,8 @@
 // over one time step from the velocity gradient (no LAMMPS types, unit-testable alone).
 //
 // Update order for a step dt with velocity gradient L (evaluated at mid-step velocities):
-//   1. density by continuity, rho <- rho exp(-tr(D) dt);
+//   1. density by continuity, rho <- rho exp(-tr(D) dt), a failed point's no lower than
+//      FAILED_MIN_DENSITY rho0;
 //   2. pressure from the EOS at the new density (energy predicted with the old stress);
 //   3. deviatoric stress: Jaumann-rate elastic predictor, then J2 radial return to the flow stress
 //      (Johnson-Cook or perfectly plastic, rate term JC or Cowper-Symonds, thermal softening);
@@ -18,6 +19,7 @@
 #include "radial_return.h"
 #include "tensor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -59,6 +61,16 @@ inline const char *status_text(PointStatus s)
   }
 }
 
+// A failed point pulled apart has cracked: the material separates between points rather than
+// thinning within one, and the point carries no tension (step 5).  Its density stops at this
+// fraction of rho0.  There its pressure is clipped to zero for any specific energy below
+// (1 - 0.5) c0^2 / gamma0 (Mie-Grueneisen; 7 MJ/kg in Al6061-T6, about seven times the energy
+// to heat it to melting and melt it), so its stress is as without the floor.  But an ejected
+// fragment with too few neighbours for the kernel correction no longer runs its density away to
+// zero: its uncorrected velocity gradient B / rho grows as rho falls, and the expansion fed
+// itself (docs/stability.md, 500 m/s).
+constexpr double FAILED_MIN_DENSITY = 0.5;
+
 // Elastic longitudinal (P-wave) signal speed at the current state: sqrt(dp/drho + 4G/(3 rho)).
 // A failed point (D >= 1) carries no deviatoric stress, so it has the bulk term alone: with
 // the shear term, a failed fragment expanding in free flight (rho to about rho0/20) reached
@@ -94,6 +106,7 @@ inline PointStatus update_material_point(const Material &m, const Mat3 &L, doubl
 
   // 1. continuity
   st.rho = rho_old * std::exp(-div * dt);
+  if (st.D >= 1.0 && st.rho < FAILED_MIN_DENSITY * m.rho0) st.rho = std::min(rho_old, FAILED_MIN_DENSITY * m.rho0);
   if (!(st.rho > 0.0) || !std::isfinite(st.rho)) return PointStatus::NonPositiveDensity;
   const double rho_mid = 0.5 * (rho_old + st.rho);
   const double mu = st.rho / m.rho0 - 1.0;
