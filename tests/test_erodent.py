@@ -113,6 +113,10 @@ def _script(tmp_path, body, files=None):
          "exactly one of 'density' or 'mass'"),
         ("erodent 1\n density 7800\n position 4e-4 4e-4 1e-3\n quaternion 1 1 0 0\n shape box 1e-4 1e-4 1e-4\nend\n",
          "quaternion norm"),
+        # two 100 um boxes 50 um apart, both at t = 0: the second would start half inside the first
+        ("erodent 1\n density 7800\n position 4e-4 4e-4 1e-3\n shape box 1e-4 1e-4 1e-4\nend\n"
+         "erodent 2\n density 7800\n position 4.5e-4 4e-4 1e-3\n shape box 1e-4 1e-4 1e-4\nend\n",
+         "erodent 2 is activated at step 0 overlapping erodent 1 by"),
     ],
 )
 def test_bad_erodents_are_named(lammps, tmp_path, definition, expected):

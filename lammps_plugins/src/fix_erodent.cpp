@@ -332,8 +332,58 @@ void FixErodent::activate_due()
       dyn[e].active = 1;
       dyn[e].checked = 0;
       dyn[e].touched = 0;
+      refuse_activation_inside(static_cast<int>(e));
     }
     earlier_left = earlier_left && has_left(e);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   deepest point of either erodent inside the other (0: apart), by their surface samples
+------------------------------------------------------------------------- */
+
+double FixErodent::overlap_depth(int ea, int eb) const
+{
+  const auto &A = bodies[ea];
+  const auto &B = bodies[eb];
+  const double reach = sample_radius[ea] + sample_radius[eb];
+  if (erosim::dot(A.x - B.x, A.x - B.x) > reach * reach) return 0.0;
+  const bool two_d = domain->dimension == 2;
+  double ra[3][3], rb[3][3];
+  erosim::qmatrix(A.q, ra);
+  erosim::qmatrix(B.q, rb);
+  double deepest = 0.0;
+  for (int side = 0; side < 2; ++side) {
+    const auto &S = side ? B : A;
+    const auto &O = side ? A : B;
+    const auto &rs = side ? rb : ra;
+    const auto &ro = side ? ra : rb;
+    for (const auto &s : samples[side ? eb : ea]) {
+      const Vec3 p = S.x + erosim::rotate(rs, s);
+      deepest = std::max(deepest, erosim::penetration(O.pieces, erosim::rotate_back(ro, p - O.x), two_d).depth);
+    }
+  }
+  return deepest;
+}
+
+/* ----------------------------------------------------------------------
+   an erodent activated inside another active one would be flung out of it by the penalty
+   contact at the first step (far more energy than the impact has): stop, naming both
+------------------------------------------------------------------------- */
+
+void FixErodent::refuse_activation_inside(int e)
+{
+  if (!erodent_contact) return;
+  for (int o = 0; o < static_cast<int>(bodies.size()); ++o) {
+    if (o == e || !dyn[o].active) continue;
+    const double depth = overlap_depth(e, o);
+    if (depth > 0.0)
+      error->all(FLERR,
+                 "fix erodent: erodent {} is activated at step {} overlapping erodent {} by {:.4g}{}: launch it "
+                 "later (activate after_previous, or a longer group time) or elsewhere (a wider impact area), or "
+                 "set erodent_contact no to let erodents pass through each other",
+                 bodies[e].id, update->ntimestep, bodies[o].id, depth,
+                 has_left(o) ? "" : ", which has not yet left the target");
   }
 }
 

@@ -83,6 +83,8 @@ class FixErodent : public Fix {
   void read_definitions(const std::string &text, const std::string &source);
   void compute_contacts();
   void activate_due();
+  double overlap_depth(int ea, int eb) const;
+  void refuse_activation_inside(int e);
   bool has_left(size_t e) const;
   void write_trajectory();
   void write_vtk();

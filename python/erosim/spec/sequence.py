@@ -5,14 +5,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .rhomboid import RhomboidImpact
 
 
 class SequenceImpacts(BaseModel):
     """n_erodents identical rhomboids at random points of an impact width, group_size at a time;
-    each group has group_time_s to arrive, act and leave before the next is activated."""
+    each group has group_time_s to arrive, act and leave before the next is activated.  The
+    members of a group are activated together; each after the first starts further back along
+    the common flight path, by the least distance at which its bounding circle (half the long
+    diagonal about the centroid) clears those of the members before it by one spacing, so that
+    no two start inside each other (fix erodent's contact between erodents would fling them
+    apart at the first step)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -25,6 +30,20 @@ class SequenceImpacts(BaseModel):
     start_gap_m: float | None = Field(None, gt=0.0, le=0.1)
     random_orientation: bool = Field(False, description="each erodent's diagonal uniformly random in [-90, 90) deg")
 
+    @model_validator(mode="after")
+    def _members_arrive_within_the_group_time(self):
+        if self.group_time_s and self.group_size > 1:
+            back = self.setbacks_m()
+            k = int(np.argmax(back))
+            vn = self.single.speed_mps * math.sin(math.radians(self.single.alpha_deg))
+            arrival = self.gap() / vn + back[k] / self.single.speed_mps
+            if self.group_time_s <= arrival:
+                raise ValueError(f"group_time_s = {self.group_time_s:g} s: erodent {k + 1} only reaches the target "
+                                 f"after {arrival:.4g} s (it starts {back[k]:.4g} m back along its path, clear of the "
+                                 f"members of its group before it); give a longer group time (its contact lasts "
+                                 f"tens of us more), leave it out for the automatic one, or a smaller group_size")
+        return self
+
     @property
     def n_groups(self) -> int:
         return math.ceil(self.n_erodents / self.group_size)
@@ -33,11 +52,57 @@ class SequenceImpacts(BaseModel):
         return self.start_gap_m or 4.0 * self.single.spacing_m
 
     def group_time(self) -> float:
-        """Time to cover the start gap and about two erodent sizes at the normal speed."""
+        """Time to cover the start gap and about two erodent sizes at the normal speed, plus the
+        longest setback of a group member at the speed."""
         if self.group_time_s:
             return self.group_time_s
         vn = self.single.speed_mps * math.sin(math.radians(self.single.alpha_deg))
-        return 2.0 * (self.gap() + self.single.long_diagonal_m) / vn
+        return 2.0 * (self.gap() + self.single.long_diagonal_m) / vn + float(self.setbacks_m().max()) / self.single.speed_mps
+
+    def _flight_direction(self) -> np.ndarray:
+        alpha = math.radians(self.single.alpha_deg)
+        return np.array([math.cos(alpha), -math.sin(alpha)])
+
+    def _draws(self) -> list[tuple[float, float]]:
+        """Each erodent's impact point x and diagonal angle theta (deg), from the seed."""
+        rng = np.random.default_rng(self.seed)
+        out = []
+        for _ in range(self.n_erodents):
+            x_hit = rng.uniform(-0.5, 0.5) * self.impact_width_m
+            # orientation drawn after the impact point, so fixed-orientation sequences keep their points
+            out.append((x_hit, rng.uniform(-90.0, 90.0) if self.random_orientation else self.single.theta_deg))
+        return out
+
+    def _places_m(self, draws: list[tuple[float, float]]) -> np.ndarray:
+        """Centroids one by one: the lowest vertex gap() above the surface on the way to the
+        impact point."""
+        s = self.single
+        short = s.long_diagonal_m * math.tan(math.radians(90.0 - s.angularity_deg))
+        alpha = math.radians(s.alpha_deg)
+        places = []
+        for x_hit, theta in draws:
+            phi = math.radians(theta - 90.0)
+            # lowest vertex below the centroid: the larger of the two half-diagonals' projections
+            low = max(abs(0.5 * s.long_diagonal_m * math.sin(phi)), abs(0.5 * short * math.cos(phi)))
+            places.append((x_hit - (self.gap() / math.tan(alpha) if s.alpha_deg < 90.0 else 0.0), low + self.gap()))
+        return np.array(places)
+
+    def setbacks_m(self) -> np.ndarray:
+        """How far back along the flight path each erodent starts beyond its place: the least
+        s >= 0 past which its bounding circle clears those of the earlier members of its group
+        (at their starts) by one spacing, |d - s u| >= 2 R + dx; zero for each group's first."""
+        places = self._places_m(self._draws())
+        u = self._flight_direction()
+        reach = self.single.long_diagonal_m + self.single.spacing_m      # two radii of h / 2, one spacing
+        back = np.zeros(self.n_erodents)
+        for j in range(self.n_erodents):
+            for i in range(j - j % self.group_size, j):
+                d = places[j] - (places[i] - back[i] * u)
+                du = float(d @ u)
+                disc = du * du - float(d @ d) + reach * reach
+                if disc > 0.0:
+                    back[j] = max(back[j], du + math.sqrt(disc))
+        return back
 
     def target_size(self) -> tuple[float, float]:
         width, depth = self.single.target_size()
@@ -48,26 +113,21 @@ class SequenceImpacts(BaseModel):
     def erodent_file(self) -> str:
         """The fix erodent file: positions on the way to random impact points, activation times."""
         s = self.single
-        rng = np.random.default_rng(self.seed)
-        short = s.long_diagonal_m * math.tan(math.radians(90.0 - s.angularity_deg))
         alpha = math.radians(s.alpha_deg)
         vx, vy = s.speed_mps * math.cos(alpha), -s.speed_mps * math.sin(alpha)
         lines = [f"# erosim sequence: {self.n_erodents} erodents in groups of {self.group_size}, seed {self.seed}"
                  + (", random orientations" if self.random_orientation else "")]
-        for j in range(self.n_erodents):
+        draws = self._draws()
+        starts = self._places_m(draws) - self.setbacks_m()[:, None] * self._flight_direction()
+        t_group = self.group_time()
+        for j, ((_, theta), (x0, y0)) in enumerate(zip(draws, starts)):
             group = j // self.group_size
-            x_hit = rng.uniform(-0.5, 0.5) * self.impact_width_m
-            # orientation drawn after the impact point, so fixed-orientation sequences keep their points
-            theta = rng.uniform(-90.0, 90.0) if self.random_orientation else s.theta_deg
             phi = math.radians(theta - 90.0)
-            # lowest vertex below the centroid: the larger of the two half-diagonals' projections
-            low = max(abs(0.5 * s.long_diagonal_m * math.sin(phi)), abs(0.5 * short * math.cos(phi)))
-            y0 = low + self.gap()
-            x0 = x_hit - (self.gap() / math.tan(alpha) if s.alpha_deg < 90.0 else 0.0)
+            x0, y0 = float(x0), float(y0)       # plain reprs in the file, not numpy's
             lines += [f"erodent {j + 1}", f"  # theta {theta!r} deg", f"  density {s.erodent_density!r}", f"  position {x0!r} {y0!r} 0.0",
                       f"  velocity {vx!r} {vy!r} 0.0",
                       f"  quaternion {math.cos(0.5 * phi)!r} 0 0 {math.sin(0.5 * phi)!r}",
-                      f"  activate {group * self.group_time()!r}",
+                      f"  activate {group * t_group!r}",
                       f"  shape rhomboid {s.angularity_deg!r} {s.long_diagonal_m!r} 1.0", "end"]
         return "\n".join(lines) + "\n"
 

@@ -8,6 +8,8 @@ import re
 GUARDS = [
     ("cfl", re.compile(r"CFL number .* exceeds cfl_limit|CFL time step .* fell below dtmin")),
     ("tunnelling", re.compile(r"fix erodent: erodent \d+ .* (is passing|has passed) through the target")),
+    ("erodent_overlap", re.compile(r"fix erodent: erodent \d+ is activated at step \d+ overlapping|"
+                                   r"fix erodent: erodents \d+ and \d+ interpenetrate")),
     ("clumping", re.compile(r"pair sph/solid: tensile instability")),
     ("energy_growth", re.compile(r"energy_guard: energy growth")),
     ("energy_loss", re.compile(r"energy_guard: energy loss")),

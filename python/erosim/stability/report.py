@@ -8,9 +8,10 @@ from .run import OK, acceptable
 
 COLOURS = {"ok": "#4caf50", "cfl": "#2196f3", "tunnelling": "#ff9800", "clumping": "#9c27b0",
            "energy_growth": "#f44336", "energy_loss": "#e91e63", "non_finite": "#795548",
-           "material_fault": "#607d8b", "bad": "#000000"}
+           "material_fault": "#607d8b", "erodent_overlap": "#ffc107", "bad": "#000000"}
 SHORT = {"cfl": "CFL", "tunnelling": "tunnel", "clumping": "clump", "energy_growth": "E grow",
-         "energy_loss": "E loss", "non_finite": "NaN stop", "material_fault": "material"}
+         "energy_loss": "E loss", "non_finite": "NaN stop", "material_fault": "material",
+         "erodent_overlap": "overlap"}
 
 
 def _key(record: dict) -> str:
@@ -104,7 +105,7 @@ def write_markdown(report: dict, path: Path, map_name: str | None) -> Path:
         "erodent + contact + dissipated by friction and damping) within "
         f"{records[0]['energy_tolerance_percent'] if records else 2:g} % of its initial value, or is "
         "stopped by one of the guards (`fix sph/solid/integrate` CFL and non-finite checks, "
-        "`fix sph/solid/energy_guard`, the tunnelling stop of `fix erodent`, the clumping stop of "
+        "`fix sph/solid/energy_guard`, the tunnelling and erodent-overlap stops of `fix erodent`, the clumping stop of "
         "`pair sph/solid`).",
         "",
         f"**{len(records)} runs: {n_ok} within tolerance, {n_stop} stopped with a diagnostic, "
