@@ -339,20 +339,22 @@ void FixErodent::activate_due()
 }
 
 /* ----------------------------------------------------------------------
-   deepest point of either erodent inside the other (0: apart), by their surface samples
+   the surface samples of erodents ea and eb inside the other one (none when their sampling
+   spheres are apart): for the contact between erodents and the activation check
 ------------------------------------------------------------------------- */
 
-double FixErodent::overlap_depth(int ea, int eb) const
+void FixErodent::erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) const
 {
+  hits.clear();
   const auto &A = bodies[ea];
   const auto &B = bodies[eb];
+  // a point of one inside the other lies within both radii of the two centroids
   const double reach = sample_radius[ea] + sample_radius[eb];
-  if (erosim::dot(A.x - B.x, A.x - B.x) > reach * reach) return 0.0;
+  if (erosim::dot(A.x - B.x, A.x - B.x) > reach * reach) return;
   const bool two_d = domain->dimension == 2;
   double ra[3][3], rb[3][3];
   erosim::qmatrix(A.q, ra);
   erosim::qmatrix(B.q, rb);
-  double deepest = 0.0;
   for (int side = 0; side < 2; ++side) {
     const auto &S = side ? B : A;
     const auto &O = side ? A : B;
@@ -360,10 +362,10 @@ double FixErodent::overlap_depth(int ea, int eb) const
     const auto &ro = side ? ra : rb;
     for (const auto &s : samples[side ? eb : ea]) {
       const Vec3 p = S.x + erosim::rotate(rs, s);
-      deepest = std::max(deepest, erosim::penetration(O.pieces, erosim::rotate_back(ro, p - O.x), two_d).depth);
+      const erosim::Penetration pen = erosim::penetration(O.pieces, erosim::rotate_back(ro, p - O.x), two_d);
+      if (pen.depth > 0.0) hits.push_back({p, erosim::rotate(ro, pen.normal), pen.depth, side});
     }
   }
-  return deepest;
 }
 
 /* ----------------------------------------------------------------------
@@ -374,9 +376,12 @@ double FixErodent::overlap_depth(int ea, int eb) const
 void FixErodent::refuse_activation_inside(int e)
 {
   if (!erodent_contact) return;
+  std::vector<ErodentHit> hits;
   for (int o = 0; o < static_cast<int>(bodies.size()); ++o) {
     if (o == e || !dyn[o].active) continue;
-    const double depth = overlap_depth(e, o);
+    erodent_hits(e, o, hits);
+    double depth = 0.0;
+    for (const auto &h : hits) depth = std::max(depth, h.depth);
     if (depth > 0.0)
       error->all(FLERR,
                  "fix erodent: erodent {} is activated at step {} overlapping erodent {} by {:.4g}{}: launch it "
@@ -687,35 +692,13 @@ void FixErodent::add_erodent_contacts()
   if (moving.size() < 2) return;
   const double k = stiffness;
   const double dt = update->setupflag ? 0.0 : update->dt;
-  struct Hit {
-    Vec3 p, n;      // lab point, outward normal of the erodent it entered
-    double depth;
-    int sampler;    // 0: a point of the first erodent of the pair, 1: of the second
-  };
-  std::vector<Hit> hits;
+  std::vector<ErodentHit> hits;
   for (size_t i = 0; i < moving.size(); ++i)
     for (size_t j = i + 1; j < moving.size(); ++j) {
       const int ea = moving[i], eb = moving[j];
       auto &A = bodies[ea];
       auto &B = bodies[eb];
-      // a point of one inside the other lies within both radii of the two centroids
-      const double gap = sample_radius[ea] + sample_radius[eb];
-      if (erosim::dot(A.x - B.x, A.x - B.x) > gap * gap) continue;
-      double ra[3][3], rb[3][3];
-      erosim::qmatrix(A.q, ra);
-      erosim::qmatrix(B.q, rb);
-      hits.clear();
-      for (int side = 0; side < 2; ++side) {
-        const auto &S = side ? B : A;
-        const auto &O = side ? A : B;
-        const auto &rs = side ? rb : ra;
-        const auto &ro = side ? ra : rb;
-        for (const auto &s : samples[side ? eb : ea]) {
-          const Vec3 p = S.x + erosim::rotate(rs, s);
-          const erosim::Penetration pen = erosim::penetration(O.pieces, erosim::rotate_back(ro, p - O.x), two_d);
-          if (pen.depth > 0.0) hits.push_back({p, erosim::rotate(ro, pen.normal), pen.depth, side});
-        }
-      }
+      erodent_hits(ea, eb, hits);
       if (hits.empty()) continue;
       const double m_red = A.mass * B.mass / (A.mass + B.mass);
       const double c_point = 2.0 * damping_ratio * std::sqrt(k * m_red / static_cast<double>(hits.size()));

@@ -66,6 +66,11 @@ class FixErodent : public Fix {
   std::vector<std::vector<erosim::Vec3>> samples;    // per erodent: its surface points (body frame)
   std::vector<double> sample_radius;   // per erodent: farthest surface point from the centroid
   int body_points;                     // surface points of erodents inside other erodents, this step
+  struct ErodentHit {                  // a surface point of one erodent inside another
+    erosim::Vec3 p, n;                 // lab point, outward normal of the erodent it entered
+    double depth;
+    int sampler;                       // 0: a point of the first erodent of the pair, 1: of the second
+  };
   struct BodyWork {                    // a contact point between erodents a and b, this step:
     int a, b;                          // its friction and damping forces on a (b gets the opposite),
     erosim::Vec3 p, friction, damping; // tallied against the end-of-step velocities
@@ -83,7 +88,7 @@ class FixErodent : public Fix {
   void read_definitions(const std::string &text, const std::string &source);
   void compute_contacts();
   void activate_due();
-  double overlap_depth(int ea, int eb) const;
+  void erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) const;
   void refuse_activation_inside(int e);
   bool has_left(size_t e) const;
   void write_trajectory();
