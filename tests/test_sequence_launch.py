@@ -58,7 +58,7 @@ def test_members_launched_together_start_clear_of_each_other(alpha):
 
 
 def test_a_group_time_too_short_for_the_last_member_is_refused():
-    with pytest.raises(ValidationError, match=r"group_time_s = 3e-05 s: erodent \d+ only reaches the target after"):
+    with pytest.raises(ValidationError, match=r"sequence.group_time_us = 30 us\): erodent \d+ only reaches the target after 1\d\d\.?\d* us"):
         SequenceImpacts(single=_single(90.0), n_erodents=6, group_size=2, impact_width_m=3e-3, seed=7,
                         group_time_s=30e-6)
     SequenceImpacts(single=_single(90.0), n_erodents=6, group_size=2, impact_width_m=3e-3, seed=7,

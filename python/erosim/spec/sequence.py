@@ -38,10 +38,11 @@ class SequenceImpacts(BaseModel):
             vn = self.single.speed_mps * math.sin(math.radians(self.single.alpha_deg))
             arrival = self.gap() / vn + back[k] / self.single.speed_mps
             if self.group_time_s <= arrival:
-                raise ValueError(f"group_time_s = {self.group_time_s:g} s: erodent {k + 1} only reaches the target "
-                                 f"after {arrival:.4g} s (it starts {back[k]:.4g} m back along its path, clear of the "
-                                 f"members of its group before it); give a longer group time (its contact lasts "
-                                 f"tens of us more), leave it out for the automatic one, or a smaller group_size")
+                raise ValueError(f"the group time (sequence.group_time_us = {1e6 * self.group_time_s:g} us): erodent "
+                                 f"{k + 1} only reaches the target after {1e6 * arrival:.4g} us (it starts "
+                                 f"{1e3 * back[k]:.4g} mm back along its path, clear of the members of its group before "
+                                 f"it); give a longer group time (its contact lasts tens of us more), leave it out for "
+                                 f"the automatic one, or a smaller group_size")
         return self
 
     @property
