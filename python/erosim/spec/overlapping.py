@@ -30,6 +30,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .isolated import IsolatedImpact, Piece, check_lengths
+from .setback import sphere_setback
 from .target_physics import TargetPhysics
 
 
@@ -177,11 +178,7 @@ class OverlappingImpacts(TargetPhysics):
         for j, kj in enumerate(members):
             for i, ki in enumerate(members[:j]):
                 d = places[kj] - (places[ki] - back[i] * u)
-                reach = radii[i] + radii[j] + self.spacing_m
-                du = float(d @ u)
-                disc = du * du - float(d @ d) + reach * reach
-                if disc > 0.0:
-                    back[j] = max(back[j], du + math.sqrt(disc))
+                back[j] = max(back[j], sphere_setback(d, u, radii[i] + radii[j] + self.spacing_m))
         return back
 
     def setbacks_m(self, places: np.ndarray | None = None) -> np.ndarray:

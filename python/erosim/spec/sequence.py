@@ -8,6 +8,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .rhomboid import RhomboidImpact
+from .setback import sphere_setback
 
 
 class SequenceImpacts(BaseModel):
@@ -55,10 +56,11 @@ class SequenceImpacts(BaseModel):
     def group_time(self) -> float:
         """Time to cover the start gap and about two erodent sizes at the normal speed, plus the
         longest setback of a group member at the speed."""
-        if self.group_time_s:
-            return self.group_time_s
+        return self.group_time_s or self._automatic_group_time(self.setbacks_m())
+
+    def _automatic_group_time(self, setbacks: np.ndarray) -> float:
         vn = self.single.speed_mps * math.sin(math.radians(self.single.alpha_deg))
-        return 2.0 * (self.gap() + self.single.long_diagonal_m) / vn + float(self.setbacks_m().max()) / self.single.speed_mps
+        return 2.0 * (self.gap() + self.single.long_diagonal_m) / vn + float(setbacks.max()) / self.single.speed_mps
 
     def _flight_direction(self) -> np.ndarray:
         alpha = math.radians(self.single.alpha_deg)
@@ -88,21 +90,20 @@ class SequenceImpacts(BaseModel):
             places.append((x_hit - (self.gap() / math.tan(alpha) if s.alpha_deg < 90.0 else 0.0), low + self.gap()))
         return np.array(places)
 
-    def setbacks_m(self) -> np.ndarray:
+    def setbacks_m(self, places: np.ndarray | None = None) -> np.ndarray:
         """How far back along the flight path each erodent starts beyond its place: the least
         s >= 0 past which its bounding circle clears those of the earlier members of its group
-        (at their starts) by one spacing, |d - s u| >= 2 R + dx; zero for each group's first."""
-        places = self._places_m(self._draws())
+        (at their starts) by one spacing, |d - s u| >= 2 R + dx; zero for each group's first.
+        places: _places_m(), if the caller has them already."""
+        back = np.zeros(self.n_erodents)
+        if self.group_size == 1:
+            return back
+        places = self._places_m(self._draws()) if places is None else places
         u = self._flight_direction()
         reach = self.single.long_diagonal_m + self.single.spacing_m      # two radii of h / 2, one spacing
-        back = np.zeros(self.n_erodents)
         for j in range(self.n_erodents):
             for i in range(j - j % self.group_size, j):
-                d = places[j] - (places[i] - back[i] * u)
-                du = float(d @ u)
-                disc = du * du - float(d @ d) + reach * reach
-                if disc > 0.0:
-                    back[j] = max(back[j], du + math.sqrt(disc))
+                back[j] = max(back[j], sphere_setback(places[j] - (places[i] - back[i] * u), u, reach))
         return back
 
     def target_size(self) -> tuple[float, float]:
@@ -119,8 +120,10 @@ class SequenceImpacts(BaseModel):
         lines = [f"# erosim sequence: {self.n_erodents} erodents in groups of {self.group_size}, seed {self.seed}"
                  + (", random orientations" if self.random_orientation else "")]
         draws = self._draws()
-        starts = self._places_m(draws) - self.setbacks_m()[:, None] * self._flight_direction()
-        t_group = self.group_time()
+        places = self._places_m(draws)
+        back = self.setbacks_m(places)
+        starts = places - back[:, None] * self._flight_direction()
+        t_group = self.group_time_s or self._automatic_group_time(back)
         for j, ((_, theta), (x0, y0)) in enumerate(zip(draws, starts)):
             group = j // self.group_size
             phi = math.radians(theta - 90.0)
