@@ -315,3 +315,29 @@ def test_two_squares_colliding_in_2d_conserve_momentum_and_energy(lammps, tmp_pa
     assert abs(l1 - l0) < 1e-9 * mass * 1.5e-3 * 20.0
     assert k1 < 0.99 * k0 and friction > 0.0 and damping > 0.0
     assert k1 + friction + damping == pytest.approx(k0, rel=0.005)
+
+
+def test_an_erodent_flown_off_past_the_targets_side_has_left(lammps, tmp_path):
+    """A cube skimming sideways at 200 m/s just above the block (shrink-wrapped box) never
+    touches it; it has left, and the after_previous erodent behind it is activated, at the
+    first step its centre is beyond the box face by its radius (sqrt(3) x 1e-4) plus two
+    contact radii (1e-4), and not before: it can never reach the target from there.  Before,
+    it held back every later erodent for ever (the 2D sequence of the stability matrix)."""
+    ero = ("fix ero all erodent body 1 density 7800 position 4e-4 4e-4 5.2e-4 velocity 200 0 0 shape box 2e-4 2e-4 "
+           "2e-4 end body 2 density 7800 position 4e-4 4e-4 1.2e-3 velocity 0 0 -1 activate after_previous "
+           "shape box 2e-4 2e-4 2e-4 end radius 5e-5 trajectory 1 traj.txt\n")
+    script = _script(tmp_path, ero + "run 800\nprint \"STATE $(xhi) $(f_ero[5]) $(f_ero[6]) $(f_ero[7])\"\n")
+    script.write_text(script.read_text().replace("units si\n", "units si\nboundary s s s\n", 1))
+    result = lammps(script, check=False)
+    assert result.ok, result.error_message()
+    xhi, contacts, active, left = (float(w) for w in next(
+        ln for ln in result.stdout.splitlines() if ln.startswith("STATE")).split()[1:])
+    assert contacts == 0 and active == 2 and left == 1
+    traj = np.loadtxt(result.workdir / "traj.txt")
+    first, second = traj[traj[:, 2] == 1], traj[traj[:, 2] == 2]
+    assert np.all(first[:, 20] == 0)                              # never in contact
+    beyond = first[:, 3] > xhi + np.sqrt(3.0) * 1e-4 + 2 * 5e-5
+    k = int(np.argmax(beyond))                                    # the first row beyond
+    assert beyond.any() and not beyond[:k].any()
+    # activated in that step (the trajectory row is written after the activation check)
+    assert second[:k, 21].max() == 0 and np.all(second[k:, 21] == 1)

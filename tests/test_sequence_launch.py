@@ -63,3 +63,52 @@ def test_a_group_time_too_short_for_the_last_member_is_refused():
                         group_time_s=30e-6)
     SequenceImpacts(single=_single(90.0), n_erodents=6, group_size=2, impact_width_m=3e-3, seed=7,
                     group_time_s=150e-6)
+
+
+def test_a_group_is_activated_when_the_one_before_has_left(tmp_path):
+    """activation after_previous: group 1 ends the moment erodent 1 has struck and left (out of
+    contact, rising, lowest vertex above the start height), before its time limit; erodent 2
+    starts then, or as soon after as erodent 1, rising through its start place, is clear of it;
+    not on a clock.  group_times.txt records the counts."""
+    from erosim.analysis.erodents import COL, outline_at, read_trajectories, run_erodent_shapes, trajectory_files
+    from erosim.workflow import sequence
+
+    single = RhomboidImpact(long_diagonal_m=1.0e-3, speed_mps=60.0, alpha_deg=60.0, theta_deg=0.0, spacing_m=80e-6,
+                            viscosity_alpha=0.0, viscosity_beta=0.0)
+    spec = SequenceImpacts(single=single, n_erodents=2, group_size=1, impact_width_m=1.0e-3, seed=5)
+    sequence.prepare(spec, tmp_path)
+    sequence.run(tmp_path)
+    assert sequence.completed_groups(tmp_path) == 2
+    traj = read_trajectories(trajectory_files(tmp_path))
+    shapes = run_erodent_shapes(tmp_path)
+    first, second = traj[1], traj[2]
+    ends = sequence.group_ends(tmp_path)
+    t_left = ends[1].time_s
+    assert t_left < spec.group_time()                     # the clock would have waited for group_time
+    assert (ends[1].activated, ends[1].left) == (1, 1) and (ends[2].activated, ends[2].left) == (2, 2)
+    assert not sequence.cut_at_time_limit(tmp_path, spec)
+    # erodent 1 when group 1 ended: it struck the target before, is out of contact and rising,
+    # and its lowest vertex is above the height it started at
+    assert (first[first[:, COL["time"]] < t_left][:, COL["contacts"]] > 0).any()
+    at = first[np.isclose(first[:, COL["time"]], t_left, rtol=1e-9)][0]
+    assert at[COL["contacts"]] == 0 and at[COL["vy"]] > 0.0
+    assert outline_at(shapes[1], first, t_left)[:, 1].min() > spec.gap()
+    # erodent 2 waited until then at least, and starts clear of erodent 1
+    active = second[second[:, COL["active"]] > 0.5]
+    t2 = active[0, COL["time"]]
+    assert t2 >= t_left * (1 - 1e-9)
+    assert second[second[:, COL["time"]] < t_left][:, COL["active"]].max() < 0.5
+    a, b = outline_at(shapes[1], first, t2), outline_at(shapes[2], second, t2)
+    assert _separated(a, b)
+
+
+def _separated(a, b):
+    """Two convex outlines (k, 2) are apart: some edge normal of either separates them."""
+    for poly in (a, b):
+        for i in range(len(poly)):
+            edge = poly[(i + 1) % len(poly)] - poly[i]
+            n = np.array([-edge[1], edge[0]])
+            pa, pb = a @ n, b @ n
+            if pa.max() < pb.min() or pb.max() < pa.min():
+                return True
+    return False

@@ -65,9 +65,21 @@ def test_killed_run_resumes_from_the_last_complete_group(tmp_path):
     assert np.max(np.abs(ta[:, 2:4] - tb[:, 2:4])) < 1e-3 * 80e-6 * 10
 
 
+def _activations(text):
+    return [line.split()[1] for line in text.splitlines() if line.strip().startswith("activate")]
+
+
 def test_erodent_file_is_seeded_and_groups_activate_in_turn():
     spec = _spec()
     text = spec.erodent_file()
     assert text == _spec().erodent_file()
-    acts = [float(line.split()[1]) for line in text.splitlines() if line.strip().startswith("activate")]
-    assert acts == pytest.approx([0.0, spec.group_time(), 2 * spec.group_time()])
+    assert _activations(text) == ["0.0", "after_previous", "after_previous"]
+    clock = spec.model_copy(update={"activation": "clock"})
+    assert [float(a) for a in _activations(clock.erodent_file())] == pytest.approx(
+        [0.0, spec.group_time(), 2 * spec.group_time()])
+
+
+def test_later_members_of_a_group_go_with_its_first():
+    spec = _spec().model_copy(update={"n_erodents": 5, "group_size": 2})
+    assert _activations(spec.erodent_file()) == ["0.0", "with_previous", "after_previous", "with_previous",
+                                                 "after_previous"]

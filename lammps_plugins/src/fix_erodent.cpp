@@ -325,7 +325,7 @@ void FixErodent::activate_due()
     if (bodies[e].activate_with_previous)    // e > 0: the parser refuses it for the first
       due = dyn[e - 1].active != 0;
     else if (bodies[e].activate_after_previous)
-      due = earlier_left;
+      due = earlier_left && group_start_is_clear(static_cast<int>(e));
     else
       due = t >= bodies[e].activate_time * (1.0 - 1e-12);
     if (!dyn[e].active && due) {
@@ -369,6 +369,27 @@ void FixErodent::erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) con
 }
 
 /* ----------------------------------------------------------------------
+   erodent e (after_previous) and the with_previous erodents after it start clear of every
+   active erodent: one that has left may still pass through their start places on its way
+   up, so the group waits for it rather than start inside it (always clear without contact
+   between erodents, which then pass through each other)
+------------------------------------------------------------------------- */
+
+bool FixErodent::group_start_is_clear(int e) const
+{
+  if (!erodent_contact) return true;
+  std::vector<ErodentHit> hits;
+  const int n = static_cast<int>(bodies.size());
+  for (int m = e; m < n && (m == e || bodies[m].activate_with_previous); ++m)
+    for (int o = 0; o < n; ++o) {
+      if (o == m || !dyn[o].active) continue;
+      erodent_hits(m, o, hits);
+      if (!hits.empty()) return false;
+    }
+  return true;
+}
+
+/* ----------------------------------------------------------------------
    an erodent activated inside another active one would be flung out of it by the penalty
    contact at the first step (far more energy than the impact has): stop, naming both
 ------------------------------------------------------------------------- */
@@ -406,6 +427,7 @@ bool FixErodent::has_left(size_t e) const
   const int up = domain->dimension == 2 ? 1 : 2;
   const double v_up = up == 1 ? b.v.y : b.v.z;
   const bool height_set = leave_height > -1e299;
+  if (dyn[e].active && dyn[e].contacts == 0 && beyond_the_target(e)) return true;
   if (!(dyn[e].active && (dyn[e].touched || height_set) && dyn[e].contacts == 0 && v_up > 0.0)) return false;
   if (!height_set) return true;
   // a contact flickers off between the episodes of one impact: the lowest vertex must also be
@@ -418,6 +440,33 @@ bool FixErodent::has_left(size_t e) const
       if ((up == 1 ? x.y : x.z) <= leave_height) return false;
     }
   return true;
+}
+
+/* ----------------------------------------------------------------------
+   erodent e can never touch the target again: beyond a non-periodic face of the box (which
+   holds every target particle) by more than its in-plane (3D: full) radius plus two contact
+   radii, and not moving back towards it; nothing but another erodent acts on it out there.
+   So one knocked sideways in flight, off past the target's edge, has left too: it would
+   otherwise hold back every later erodent for ever
+------------------------------------------------------------------------- */
+
+bool FixErodent::beyond_the_target(size_t e) const
+{
+  const auto &b = bodies[e];
+  const bool two_d = domain->dimension == 2;
+  double radius = 0.0;
+  for (const auto &piece : b.pieces)
+    for (const auto &v : piece.vertices)
+      radius = std::max(radius, std::sqrt(v.x * v.x + v.y * v.y + (two_d ? 0.0 : v.z * v.z)));
+  const double margin = radius + 2.0 * std::max(contact_radius, std::max(reach_rc, 0.0));
+  const double x[3] = {b.x.x, b.x.y, b.x.z};
+  const double v[3] = {b.v.x, b.v.y, b.v.z};
+  for (int d = 0; d < domain->dimension; ++d) {
+    if (domain->periodicity[d]) continue;
+    if (x[d] > domain->boxhi[d] + margin && v[d] >= 0.0) return true;
+    if (x[d] < domain->boxlo[d] - margin && v[d] <= 0.0) return true;
+  }
+  return false;
 }
 
 /* ---------------------------------------------------------------------- */

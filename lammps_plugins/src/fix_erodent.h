@@ -89,8 +89,10 @@ class FixErodent : public Fix {
   void compute_contacts();
   void activate_due();
   void erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) const;
+  bool group_start_is_clear(int e) const;
   void refuse_activation_inside(int e);
   bool has_left(size_t e) const;
+  bool beyond_the_target(size_t e) const;
   void write_trajectory();
   void write_vtk();
   double target_modulus();

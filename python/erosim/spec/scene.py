@@ -79,8 +79,12 @@ class Sequence(_Section):
     group_size: int = Field(1, ge=1, le=1000)
     impact_width_um: float = Field(gt=0.0, le=1.0e5)
     seed: int = Field(ge=0, le=2**63 - 1)
-    group_time_us: float | None = Field(None, gt=0.0, le=1.0e6)
+    group_time_us: float | None = Field(None, gt=0.0, le=1.0e6, description="after_previous: the time limit of a "
+                                        "group (None: from the sizes and speeds); clock: the interval between groups")
     random_orientation: bool = False
+    activation: Literal["after_previous", "clock"] = Field(
+        "after_previous", description="after_previous: each group when every erodent before it has struck and left; "
+                                      "clock: group g at (g - 1) * group_time_us, left or not")
 
 
 class Sample(_Section):
@@ -138,7 +142,7 @@ class Scene(_Section):
         return SequenceImpacts(single=self.impact(), n_erodents=q.n_erodents, group_size=q.group_size,
                                impact_width_m=1e-6 * q.impact_width_um, seed=q.seed,
                                group_time_s=None if q.group_time_us is None else 1e-6 * q.group_time_us,
-                               random_orientation=q.random_orientation)
+                               random_orientation=q.random_orientation, activation=q.activation)
 
     def impact(self) -> RhomboidImpact:
         from .materials import rigid_material

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .rhomboid import RhomboidImpact
@@ -12,13 +14,17 @@ from .setback import sphere_setback
 
 
 class SequenceImpacts(BaseModel):
-    """n_erodents identical rhomboids at random points of an impact width, group_size at a time;
-    each group has group_time_s to arrive, act and leave before the next is activated.  The
-    members of a group are activated together; each after the first starts further back along
-    the common flight path, by the least distance at which its bounding circle (half the long
-    diagonal about the centroid) clears those of the members before it by one spacing, so that
-    no two start inside each other (fix erodent's contact between erodents would fling them
-    apart at the first step)."""
+    """n_erodents identical rhomboids at random points of an impact width, group_size at a time.
+    activation "after_previous": a group is activated when every erodent before it has struck
+    and left (out of contact, rising, lowest vertex above the start height gap(); fix erodent
+    activate after_previous, leave_height), and group g is cut off at g * group_time_s at the
+    latest.  "clock": group g is activated at (g - 1) * group_time_s whether or not the one
+    before has left (the runs before after_previous existed).  The members of a group are
+    activated together; each after the first starts further back along the common flight path,
+    by the least distance at which its bounding circle (half the long diagonal about the
+    centroid) clears those of the members before it by one spacing, so that no two start inside
+    each other (fix erodent's contact between erodents would fling them apart at the first
+    step)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -30,6 +36,9 @@ class SequenceImpacts(BaseModel):
     group_time_s: float | None = Field(None, gt=0.0, le=1.0)
     start_gap_m: float | None = Field(None, gt=0.0, le=0.1)
     random_orientation: bool = Field(False, description="each erodent's diagonal uniformly random in [-90, 90) deg")
+    activation: Literal["after_previous", "clock"] = Field(
+        "after_previous", description="after_previous: a group when the erodents before have left; clock: group g "
+                                      "at (g - 1) * group_time_s")
 
     @model_validator(mode="after")
     def _members_arrive_within_the_group_time(self):
@@ -55,7 +64,8 @@ class SequenceImpacts(BaseModel):
 
     def group_time(self) -> float:
         """Time to cover the start gap and about two erodent sizes at the normal speed, plus the
-        longest setback of a group member at the speed."""
+        longest setback of a group member at the speed: the clock's group interval, or under
+        after_previous the time limit of a group (group g ends at g * group_time() at the latest)."""
         return self.group_time_s or self._automatic_group_time(self.setbacks_m())
 
     def _automatic_group_time(self, setbacks: np.ndarray) -> float:
@@ -113,7 +123,9 @@ class SequenceImpacts(BaseModel):
         return 2.0 * dx * math.ceil(0.5 * width / dx - 1e-9), depth
 
     def erodent_file(self) -> str:
-        """The fix erodent file: positions on the way to random impact points, activation times."""
+        """The fix erodent file: positions on the way to random impact points; activation after
+        the previous group has left (the first group at 0), each group's later members with its
+        first, or on the clock."""
         s = self.single
         alpha = math.radians(s.alpha_deg)
         vx, vy = s.speed_mps * math.cos(alpha), -s.speed_mps * math.sin(alpha)
@@ -131,9 +143,15 @@ class SequenceImpacts(BaseModel):
             lines += [f"erodent {j + 1}", f"  # theta {theta!r} deg", f"  density {s.erodent_density!r}", f"  position {x0!r} {y0!r} 0.0",
                       f"  velocity {vx!r} {vy!r} 0.0",
                       f"  quaternion {math.cos(0.5 * phi)!r} 0 0 {math.sin(0.5 * phi)!r}",
-                      f"  activate {group * t_group!r}",
+                      f"  activate {self._activation(j, group * t_group)}",
                       f"  shape rhomboid {s.angularity_deg!r} {s.long_diagonal_m!r} 1.0", "end"]
         return "\n".join(lines) + "\n"
+
+    def _activation(self, j: int, clock_s: float) -> str:
+        """Erodent j's (from 0) fix erodent activate word."""
+        if self.activation == "clock" or j == 0:
+            return repr(clock_s)
+        return "with_previous" if j % self.group_size else "after_previous"
 
     def template_values(self, resume: int = 0) -> dict:
         values = self.single.template_values()
@@ -141,5 +159,6 @@ class SequenceImpacts(BaseModel):
             values.pop(key)
         width, depth = self.target_size()
         values.update({"LX": width, "LY": depth, "NGROUPS": self.n_groups, "TGROUP": self.group_time(),
-                       "RESUME": int(resume)})
+                       "GSIZE": self.group_size, "NPART": self.n_erodents, "LEAVE": self.gap(),
+                       "EARLY_END": int(self.activation == "after_previous"), "RESUME": int(resume)})
         return values

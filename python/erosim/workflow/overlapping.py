@@ -31,7 +31,7 @@ from ..inputs.render import render_to
 from ..spec.materials import target_material
 from ..spec.overlapping import OverlappingImpacts
 from .rundir import versions, write_json_atomic
-from .sequence import completed_groups, run_groups
+from .sequence import completed_groups, group_ends, run_groups
 
 TEMPLATE = "sequence_3d.lmp.j2"
 KIND = "overlapping_3d"
@@ -85,15 +85,8 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=No
 
 
 def group_end_times(run_dir: Path) -> dict[int, float]:
-    """Simulated time at the end of each group (group_times.txt: "<g> <time>" lines)."""
-    path = Path(run_dir) / "group_times.txt"
-    out = {}
-    if path.is_file():
-        for line in path.read_text().splitlines():
-            words = line.split()
-            if len(words) == 2 and words[0].isdigit():
-                out[int(words[0])] = float(words[1])
-    return out
+    """Simulated time at the end of each group (group_times.txt)."""
+    return {g: end.time_s for g, end in group_ends(run_dir).items()}
 
 
 def impacts(trajectories: dict, spec: OverlappingImpacts, groups: int) -> list[dict]:

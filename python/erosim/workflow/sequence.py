@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +27,10 @@ def prepare(spec: SequenceImpacts, run_dir: Path) -> Path:
 
 
 def load_spec(run_dir: Path) -> SequenceImpacts:
-    """The specification prepare() wrote to scene.json."""
-    data = json.loads((run_dir / "scene.json").read_text())
+    """The specification prepare() wrote to scene.json; one written before the activation
+    setting existed ran on the clock."""
+    data = json.loads((Path(run_dir) / "scene.json").read_text())
+    data.setdefault("activation", "clock")
     return SequenceImpacts(**{k: v for k, v in data.items() if k != "kind"})
 
 
@@ -42,6 +45,59 @@ def completed_groups(run_dir: Path) -> int:
         if (run_dir / f"group_{g}.restart").is_file() and dump_is_complete(run_dir / f"target_group_{g}.dump"):
             return g
     return 0
+
+
+@dataclass(frozen=True)
+class GroupEnd:
+    """How a complete launch group ended: the simulated time, and (2D runs written since
+    activation after_previous) how many erodents had been activated and had left by then."""
+
+    time_s: float
+    activated: int | None = None
+    left: int | None = None
+
+
+def group_ends(run_dir: Path) -> dict[int, GroupEnd]:
+    """group_times.txt: one "<g> <time> [<activated> <left>]" line per complete group (the 3D
+    template writes the first two words); empty where the file is missing (runs before it)."""
+    path = Path(run_dir) / "group_times.txt"
+    out = {}
+    if path.is_file():
+        for line in path.read_text().splitlines():
+            words = line.split()
+            if len(words) in (2, 4) and words[0].isdigit():
+                counts = [int(float(w)) for w in words[2:]] or [None, None]
+                out[int(words[0])] = GroupEnd(float(words[1]), *counts)
+    return out
+
+
+def group_windows(run_dir: Path, spec: SequenceImpacts, groups: int) -> list[tuple[float, float]]:
+    """The time window of each of the first `groups` groups: from the end of the one before to
+    its own end (group_times.txt), or the clock's (g - 1, g) * group_time where not recorded."""
+    ends = group_ends(run_dir)
+    windows, start = [], 0.0
+    for g in range(1, groups + 1):
+        end = ends[g].time_s if g in ends else g * spec.group_time()
+        windows.append((start, end))
+        start = end
+    return windows
+
+
+def launched(run_dir: Path, spec: SequenceImpacts, group: int) -> int:
+    """Erodents activated by the end of `group`: as recorded (after_previous can hold a group
+    back until one before leaves), else every member of the groups up to it."""
+    end = group_ends(run_dir).get(group)
+    planned = min(group * spec.group_size, spec.n_erodents)
+    return planned if end is None or end.activated is None else end.activated
+
+
+def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
+    """The complete groups that ended at their time limit g * group_time rather than when their
+    last erodent had left (under activation after_previous, that erodent then holds back the
+    next group)."""
+    return [g for g, end in sorted(group_ends(run_dir).items())
+            if g <= completed_groups(run_dir) and end.left is not None and spec.activation == "after_previous"
+            and end.time_s >= g * spec.group_time() * (1 - 1e-9)]
 
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
@@ -72,14 +128,20 @@ def dose_curve(run_dir: Path) -> dict:
     short = s.long_diagonal_m * np.tan(np.radians(90.0 - s.angularity_deg))
     erodent_mass = s.erodent_density * 0.5 * s.long_diagonal_m * short * s.thickness_m
     particle_mass = s.material().density * dx * dx * s.thickness_m
+    ends = group_ends(run_dir)
+    cut = cut_at_time_limit(run_dir, spec)
     rows = []
     for g in range(1, completed_groups(run_dir) + 1):
         d = read_dump(run_dir / f"target_group_{g}.dump")
         anchors = np.isin(d[:, 0].astype(int), base_ids)
         removed, labels = detached(d[:, 2:4], d[:, 8], anchors, dx)
-        launched = min(g * spec.group_size, spec.n_erodents)
-        rows.append({"group": g, "erodents": launched, "erodent_mass_kg": erodent_mass * launched,
+        count = launched(run_dir, spec, g)
+        end = ends.get(g)
+        rows.append({"group": g, "erodents": count, "erodent_mass_kg": erodent_mass * count,
                      "removed_particles": int(removed.sum()),
                      "removed_mass_kg": float(removed.sum()) * particle_mass,
-                     "fragments": int(len(set(labels[removed])))})
+                     "fragments": int(len(set(labels[removed]))),
+                     "end_time_s": None if end is None else end.time_s,
+                     # cut off by its time limit with an erodent of the group not yet clear of the target
+                     "ended_at_time_limit": g in cut})
     return {"groups": rows}

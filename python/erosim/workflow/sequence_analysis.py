@@ -29,20 +29,21 @@ COLUMNS = ("id", "x", "y", "d_sph_D")
 
 
 def stages(run_dir: Path, spec) -> list[Stage]:
-    """One Stage per completed launch group, from the group dumps."""
+    """One Stage per completed launch group, from the group dumps, over the group's time window."""
     first = read_frame(run_dir / "target_initial.dump", ["id", "x", "y"])
     previous = first.stack("x", "y")
     ids = first["id"].astype(int)
     out = []
-    for g in range(1, sequence.completed_groups(run_dir) + 1):
+    groups = sequence.completed_groups(run_dir)
+    windows = sequence.group_windows(run_dir, spec, groups)
+    for g in range(1, groups + 1):
         f = read_frame(run_dir / f"target_group_{g}.dump", list(COLUMNS))
         if not np.array_equal(f["id"].astype(int), ids):
             raise ValueError(f"{run_dir}: target_group_{g}.dump holds other particle ids than target_initial.dump "
                              f"({f.natoms} against {len(ids)} particles): atoms were lost")
         members = tuple(range((g - 1) * spec.group_size + 1, min(g * spec.group_size, spec.n_erodents) + 1))
         after = f.stack("x", "y")
-        out.append(Stage(g, ids, previous, after, f["d_sph_D"], members,
-                         (g - 1) * spec.group_time(), g * spec.group_time()))
+        out.append(Stage(g, ids, previous, after, f["d_sph_D"], members, *windows[g - 1]))
         previous = after
     return out
 
@@ -98,10 +99,15 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     fragments = attribute(st, trajectories, shapes, anchor_ids, dx, original, particle_mass)
     craters = group_craters(st, anchor_ids, dx, 0.5 * spec.target_size()[0], s.thickness_m)
     impacts = []
+    not_launched = []
     for eid, rows in trajectories.items():
         state = impact_states(rows)
         group = (eid - 1) // spec.group_size + 1
         if group > len(st):
+            continue
+        if not state["active"]:
+            # held back: an erodent before it had not left when the run ended
+            not_launched.append(eid)
             continue
         mine = [f for f in fragments if f["erodent"] == eid]
         impacts.append({"erodent": eid, "group": group, **state,
@@ -113,7 +119,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     # dose curve from the attributed fragments (each particle counted once)
     short = s.long_diagonal_m * math.tan(math.radians(90.0 - s.angularity_deg))
     erodent_mass = s.erodent_density * 0.5 * s.long_diagonal_m * short * s.thickness_m
-    dose = np.array([0.0] + [erodent_mass * min(g.group * spec.group_size, spec.n_erodents) for g in st])
+    counts = [sequence.launched(run_dir, spec, g.group) for g in st]
+    dose = np.array([0.0] + [erodent_mass * n for n in counts])
     per_group = totals(fragments)["removed_mass_by_group_kg"]
     removed = np.cumsum([0.0] + [per_group.get(str(g.group), 0.0) for g in st])
     try:
@@ -132,7 +139,10 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     inside = np.abs(centres) <= 0.5 * spec.impact_width_m
     rough = profile_roughness(centres[inside], profile[inside]) if inside.sum() >= 10 else None
     summary = {
-        "groups_completed": len(st), "erodents_launched": int(min(len(st) * spec.group_size, spec.n_erodents)),
+        "groups_completed": len(st), "erodents_launched": int(counts[-1]),
+        "erodents_not_launched": sorted(not_launched),
+        "groups_ended_at_time_limit": sequence.cut_at_time_limit(run_dir, spec),
+        "activation": spec.activation,
         "erodent_mass_kg": float(dose[-1]), "removed_mass_kg": float(removed[-1]),
         "removed_volume_mm3": 1e9 * float(removed[-1]) / material.density,
         "erosion_rate_cumulative": float(removed[-1] / dose[-1]),
