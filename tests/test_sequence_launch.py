@@ -112,3 +112,40 @@ def _separated(a, b):
             if pa.max() < pb.min() or pb.max() < pa.min():
                 return True
     return False
+
+
+def test_group_records_say_what_was_launched_and_what_was_cut(tmp_path):
+    """group_times.txt as the 2D input writes it, by hand: group 1 ended when its erodent left
+    (20 us), group 2 at its limit (2 x group_time) with its erodent still in contact, so group
+    3's was never launched: 2 launched, group 2 cut.  A 3D-style two-word line counts every
+    planned member; a run on the clock has no time-limit cuts."""
+    from erosim.workflow import sequence
+
+    spec = SequenceImpacts(single=_single(90.0), n_erodents=3, group_size=1, impact_width_m=3e-3, seed=7)
+    t = spec.group_time()
+    sequence.prepare(spec, tmp_path)
+    (tmp_path / "group_times.txt").write_text(f"1 2e-05 1 1\n2 {2 * t!r} 2 1\n3 {3 * t!r} 2 1\n")
+    assert [sequence.launched(tmp_path, spec, g) for g in (1, 2, 3)] == [1, 2, 2]
+    assert sequence.cut_at_time_limit(tmp_path, spec) == [2, 3]
+    assert sequence.group_windows(tmp_path, spec, 3) == [(0.0, 2e-05), (2e-05, 2 * t), (2 * t, 3 * t)]
+    (tmp_path / "group_times.txt").write_text("1 2e-05\n")
+    assert sequence.launched(tmp_path, spec, 1) == 1 and sequence.launched(tmp_path, spec, 3) == 3
+    assert sequence.cut_at_time_limit(tmp_path, spec) == []
+    clock = spec.model_copy(update={"activation": "clock"})
+    (tmp_path / "group_times.txt").write_text(f"1 {t!r} 1 0\n")
+    assert sequence.cut_at_time_limit(tmp_path, clock) == []
+
+
+def test_a_run_written_before_the_activation_setting_resumes_on_the_clock(tmp_path):
+    import json
+
+    from erosim.workflow import sequence
+
+    spec = SequenceImpacts(single=_single(), n_erodents=2, group_size=1, impact_width_m=3e-3, seed=7)
+    sequence.prepare(spec, tmp_path)
+    assert sequence.load_spec(tmp_path).activation == "after_previous"
+    data = json.loads((tmp_path / "scene.json").read_text())
+    del data["activation"]
+    (tmp_path / "scene.json").write_text(json.dumps(data))
+    old = sequence.load_spec(tmp_path)
+    assert old.activation == "clock" and old.template_values(1)["EARLY_END"] == 0

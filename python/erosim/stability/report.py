@@ -137,6 +137,13 @@ def write_markdown(report: dict, path: Path, map_name: str | None) -> Path:
         t = "" if r["simulated_time_us"] is None else f"{r['simulated_time_us']:.1f}"
         lines.append(f"| {r['name']} | {r['group']} | {_setting_text(r)} | {r['outcome']} | {drift} | {t} | "
                      f"{', '.join(r['nonfinite_files']) or 'none'} | {r['wall_seconds']:.1f} |")
+    seqs = [r for r in records if r.get("sequence") and "erodents_launched" in r]
+    if seqs:
+        lines += ["", "Sequences (each group launched when the one before has left): erodents launched, and "
+                  "the groups that ended at their time limit with an erodent not yet clear (it then holds "
+                  "back the next group).", ""]
+        lines += [f"- {r['name']}: {r['erodents_launched']} of {r['sequence']['n_erodents']} launched; cut at the "
+                  f"time limit: {', '.join(map(str, r['groups_cut_at_time_limit'])) or 'none'}" for r in seqs]
     lines += ["", "## Diagnostics as written", ""]
     for r in records:
         if r["message"]:

@@ -22,6 +22,9 @@ from .nonfinite import nonfinite_files
 OK = "ok"
 UNCLASSIFIED = "unclassified error"
 DRIFT = "drift beyond tolerance"
+# a sequence that finished without launching all its erodents (one before never left): it did
+# less than asked without saying so in LAMMPS, so the matrix counts it as neither
+NOT_LAUNCHED = "erodents not launched"
 
 
 def energy_drift_percent(run_dir: Path) -> tuple[float | None, float | None]:
@@ -93,7 +96,13 @@ def run_case(case: Case, root: Path) -> dict:
         # the guard checks on the steps energy.txt samples, so a finished run is within it;
         # anything else is a hole in the guards and is reported as such
         record["outcome"] = OK if drift is not None and drift <= tolerance else DRIFT
-        if case.sequence is None:
+        if case.sequence is not None:
+            spec = sequence.load_spec(run_dir)
+            record["erodents_launched"] = sequence.launched(run_dir, spec, spec.n_groups)
+            record["groups_cut_at_time_limit"] = sequence.cut_at_time_limit(run_dir, spec)
+            if record["outcome"] == OK and record["erodents_launched"] < spec.n_erodents:
+                record["outcome"] = NOT_LAUNCHED
+        else:
             try:
                 summary = single_impact.analyze(run_dir)
                 record["depth_um"] = summary["depth_um"]

@@ -95,8 +95,9 @@ def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
     """The complete groups that ended at their time limit g * group_time rather than when their
     last erodent had left (under activation after_previous, that erodent then holds back the
     next group)."""
+    # a group's line is written after its dump and restart
     return [g for g, end in sorted(group_ends(run_dir).items())
-            if g <= completed_groups(run_dir) and end.left is not None and spec.activation == "after_previous"
+            if end.left is not None and spec.activation == "after_previous"
             and end.time_s >= g * spec.group_time() * (1 - 1e-9)]
 
 
