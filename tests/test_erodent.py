@@ -317,27 +317,53 @@ def test_two_squares_colliding_in_2d_conserve_momentum_and_energy(lammps, tmp_pa
     assert k1 + friction + damping == pytest.approx(k0, rel=0.005)
 
 
-def test_an_erodent_flown_off_past_the_targets_side_has_left(lammps, tmp_path):
-    """A cube skimming sideways at 200 m/s just above the block (shrink-wrapped box) never
-    touches it; it has left, and the after_previous erodent behind it is activated, at the
-    first step its centre is beyond the box face by its radius (sqrt(3) x 1e-4) plus two
-    contact radii (1e-4), and not before: it can never reach the target from there.  Before,
-    it held back every later erodent for ever (the 2D sequence of the stability matrix)."""
-    ero = ("fix ero all erodent body 1 density 7800 position 4e-4 4e-4 5.2e-4 velocity 200 0 0 shape box 2e-4 2e-4 "
-           "2e-4 end body 2 density 7800 position 4e-4 4e-4 1.2e-3 velocity 0 0 -1 activate after_previous "
-           "shape box 2e-4 2e-4 2e-4 end radius 5e-5 trajectory 1 traj.txt\n")
-    script = _script(tmp_path, ero + "run 800\nprint \"STATE $(xhi) $(f_ero[5]) $(f_ero[6]) $(f_ero[7])\"\n")
+def _leaving_run(lammps, tmp_path, first, steps, subdir):
+    """Erodent 1 as given (never touching the 0.8 x 0.8 x 0.4 mm block in a shrink-wrapped box),
+    erodent 2 after_previous well above; the box's x high face, the final counts (contacts,
+    active, left) and both trajectories."""
+    ero = (f"fix ero all erodent body 1 density 7800 {first} shape box 2e-4 2e-4 2e-4 end body 2 density 7800 "
+           "position 4e-4 4e-4 1.6e-3 velocity 0 0 -1 activate after_previous shape box 2e-4 2e-4 2e-4 end "
+           "radius 5e-5 trajectory 1 traj.txt\n")
+    script = _script(tmp_path, ero + f"run {steps}\nprint \"STATE $(xhi) $(f_ero[5]) $(f_ero[6]) $(f_ero[7])\"\n")
     script.write_text(script.read_text().replace("units si\n", "units si\nboundary s s s\n", 1))
-    result = lammps(script, check=False)
+    result = lammps(script, check=False, subdir=subdir)
     assert result.ok, result.error_message()
-    xhi, contacts, active, left = (float(w) for w in next(
+    xhi, *counts = (float(w) for w in next(
         ln for ln in result.stdout.splitlines() if ln.startswith("STATE")).split()[1:])
-    assert contacts == 0 and active == 2 and left == 1
     traj = np.loadtxt(result.workdir / "traj.txt")
-    first, second = traj[traj[:, 2] == 1], traj[traj[:, 2] == 2]
-    assert np.all(first[:, 20] == 0)                              # never in contact
-    beyond = first[:, 3] > xhi + np.sqrt(3.0) * 1e-4 + 2 * 5e-5
+    return xhi, counts, traj[traj[:, 2] == 1], traj[traj[:, 2] == 2]
+
+
+# the erodent's radius (sqrt(3) x 1e-4) plus two contact radii: how far beyond the box it must be
+MARGIN = np.sqrt(3.0) * 1e-4 + 2 * 5e-5
+
+
+def test_an_erodent_flown_off_past_the_targets_side_has_left(lammps, tmp_path):
+    """A cube skimming sideways at 200 m/s just above the block never touches it; it has left,
+    and the after_previous erodent behind it is activated, at the first step its centre is
+    beyond the box face by MARGIN, and not before: from there its flight cannot reach the
+    target.  Before, it held back every later erodent for ever (the 2D sequence of the
+    stability matrix)."""
+    xhi, counts, first, second = _leaving_run(lammps, tmp_path, "position 4e-4 4e-4 5.2e-4 velocity 200 0 0", 800,
+                                              "skim")
+    assert counts == [0, 2, 1]                                    # no contact, both active, one left
+    assert np.all(first[:, 20] == 0)
+    beyond = first[:, 3] > xhi + MARGIN
     k = int(np.argmax(beyond))                                    # the first row beyond
     assert beyond.any() and not beyond[:k].any()
     # activated in that step (the trajectory row is written after the activation check)
     assert second[:k, 21].max() == 0 and np.all(second[k:, 21] == 1)
+
+
+@pytest.mark.parametrize("vx, left_at_once", [(300.0, True), (100.0, False)])
+def test_an_erodent_whose_flight_misses_the_target_has_left_at_once(lammps, tmp_path, vx, left_at_once):
+    """A cube above the block descending at 100 m/s: sideways at 300 m/s its straight flight
+    passes beyond the box's x face (grown by MARGIN) before it comes down to the grown top, so it
+    has left at step 0 and the next is activated; at 100 m/s it comes down onto the block, so it
+    has not, and the next waits."""
+    xhi, counts, first, second = _leaving_run(lammps, tmp_path, f"position 4e-4 4e-4 9e-4 velocity {vx} 0 -100", 20,
+                                              f"vx{vx:g}")
+    top = 3.5e-4 + MARGIN                       # the highest particle centre, grown
+    x_down = 4e-4 + vx * (9e-4 - top) / 100.0    # where the flight reaches the grown top
+    assert (x_down > xhi + MARGIN) == left_at_once
+    assert second[0, 21] == (1 if left_at_once else 0) and second[-1, 21] == second[0, 21]

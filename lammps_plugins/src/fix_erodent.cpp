@@ -37,6 +37,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 using namespace LAMMPS_NS;
@@ -427,7 +428,7 @@ bool FixErodent::has_left(size_t e) const
   const int up = domain->dimension == 2 ? 1 : 2;
   const double v_up = up == 1 ? b.v.y : b.v.z;
   const bool height_set = leave_height > -1e299;
-  if (dyn[e].active && dyn[e].contacts == 0 && beyond_the_target(e)) return true;
+  if (dyn[e].active && dyn[e].contacts == 0 && flight_misses_the_target(e)) return true;
   if (!(dyn[e].active && (dyn[e].touched || height_set) && dyn[e].contacts == 0 && v_up > 0.0)) return false;
   if (!height_set) return true;
   // a contact flickers off between the episodes of one impact: the lowest vertex must also be
@@ -443,17 +444,20 @@ bool FixErodent::has_left(size_t e) const
 }
 
 /* ----------------------------------------------------------------------
-   erodent e can never touch the target again: beyond a non-periodic face of the box (which
-   holds every target particle) by more than its in-plane (3D: full) radius plus two contact
-   radii, and not moving back towards it; nothing but another erodent acts on it out there.
-   So one knocked sideways in flight, off past the target's edge, has left too: it would
-   otherwise hold back every later erodent for ever
+   erodent e can never touch the target again: its straight flight from here (nothing but
+   another erodent acts on it out of contact) never enters the box, which holds every target
+   particle, grown on its non-periodic faces by the erodent's in-plane (3D: full) radius plus
+   two contact radii.  So one knocked sideways in flight, off past the target's edge, has left
+   too: it would otherwise hold back every later erodent for ever.  The top face (y in 2D, z in
+   3D) is raised to leave_height plus that radius where this is higher: the surface itself moves
+   (spring-back, pile-up), which is why leave_height exists
 ------------------------------------------------------------------------- */
 
-bool FixErodent::beyond_the_target(size_t e) const
+bool FixErodent::flight_misses_the_target(size_t e) const
 {
   const auto &b = bodies[e];
   const bool two_d = domain->dimension == 2;
+  const int up = two_d ? 1 : 2;
   double radius = 0.0;
   for (const auto &piece : b.pieces)
     for (const auto &v : piece.vertices)
@@ -461,12 +465,22 @@ bool FixErodent::beyond_the_target(size_t e) const
   const double margin = radius + 2.0 * std::max(contact_radius, std::max(reach_rc, 0.0));
   const double x[3] = {b.x.x, b.x.y, b.x.z};
   const double v[3] = {b.v.x, b.v.y, b.v.z};
+  // the times at which the ray x + v t (t >= 0) is inside every slab of the grown box
+  double t_in = 0.0, t_out = std::numeric_limits<double>::infinity();
   for (int d = 0; d < domain->dimension; ++d) {
     if (domain->periodicity[d]) continue;
-    if (x[d] > domain->boxhi[d] + margin && v[d] >= 0.0) return true;
-    if (x[d] < domain->boxlo[d] - margin && v[d] <= 0.0) return true;
+    const double lo = domain->boxlo[d] - margin;
+    double hi = domain->boxhi[d] + margin;
+    if (d == up && leave_height > -1e299) hi = std::max(hi, leave_height + radius);
+    if (v[d] == 0.0) {
+      if (x[d] < lo || x[d] > hi) return true;
+      continue;
+    }
+    const double t1 = (lo - x[d]) / v[d], t2 = (hi - x[d]) / v[d];
+    t_in = std::max(t_in, std::min(t1, t2));
+    t_out = std::min(t_out, std::max(t1, t2));
   }
-  return false;
+  return t_in > t_out;
 }
 
 /* ---------------------------------------------------------------------- */

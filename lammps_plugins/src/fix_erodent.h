@@ -92,7 +92,7 @@ class FixErodent : public Fix {
   bool group_start_is_clear(int e) const;
   void refuse_activation_inside(int e);
   bool has_left(size_t e) const;
-  bool beyond_the_target(size_t e) const;
+  bool flight_misses_the_target(size_t e) const;
   void write_trajectory();
   void write_vtk();
   double target_modulus();

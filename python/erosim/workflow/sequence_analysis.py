@@ -16,7 +16,7 @@ from ..analysis.dose import steady_state_rate
 from ..analysis.dumps import read_frame
 from ..analysis.energy import drift, energy_histories
 from ..analysis.impact_craters import impact_crater
-from ..analysis.erodents import impact_states, read_trajectories, run_erodent_shapes, trajectory_files
+from ..analysis.erodents import COL, impact_states, read_trajectories, run_erodent_shapes, trajectory_files
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.roughness import profile_roughness
 from ..analysis.store import write_results
@@ -26,10 +26,14 @@ from . import sequence
 from .rundir import write_json_atomic
 
 COLUMNS = ("id", "x", "y", "d_sph_D")
+COL_TIME, COL_CONTACTS = COL["time"], COL["contacts"]
 
 
-def stages(run_dir: Path, spec) -> list[Stage]:
-    """One Stage per completed launch group, from the group dumps, over the group's time window."""
+def stages(run_dir: Path, spec, trajectories: dict | None = None) -> list[Stage]:
+    """One Stage per completed launch group, from the group dumps, over the group's time window.
+    Its erodents: the group's members, and any other that touched the target within the window
+    (from ``trajectories``, where given): under after_previous a member held back by an erodent
+    that had not left strikes in a later group's window."""
     first = read_frame(run_dir / "target_initial.dump", ["id", "x", "y"])
     previous = first.stack("x", "y")
     ids = first["id"].astype(int)
@@ -41,10 +45,22 @@ def stages(run_dir: Path, spec) -> list[Stage]:
         if not np.array_equal(f["id"].astype(int), ids):
             raise ValueError(f"{run_dir}: target_group_{g}.dump holds other particle ids than target_initial.dump "
                              f"({f.natoms} against {len(ids)} particles): atoms were lost")
-        members = tuple(range((g - 1) * spec.group_size + 1, min(g * spec.group_size, spec.n_erodents) + 1))
+        members = set(range((g - 1) * spec.group_size + 1, min(g * spec.group_size, spec.n_erodents) + 1))
+        members |= _touching(trajectories or {}, *windows[g - 1])
+        members = tuple(sorted(members))
         after = f.stack("x", "y")
         out.append(Stage(g, ids, previous, after, f["d_sph_D"], members, *windows[g - 1]))
         previous = after
+    return out
+
+
+def _touching(trajectories: dict, t_start: float, t_end: float) -> set[int]:
+    """Erodents in contact with the target at some trajectory row within [t_start, t_end]."""
+    out = set()
+    for eid, rows in trajectories.items():
+        t = rows[:, COL_TIME]
+        if np.any((t >= t_start) & (t <= t_end) & (rows[:, COL_CONTACTS] > 0)):
+            out.add(int(eid))
     return out
 
 
@@ -92,7 +108,7 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     anchor_ids = held_base_ids(initial["id"], y_init, dx).astype(int)
     trajectories = read_trajectories(trajectory_files(run_dir))
     shapes = run_erodent_shapes(run_dir)
-    st = stages(run_dir, spec)
+    st = stages(run_dir, spec, trajectories)
     if not st:
         raise RuntimeError(f"{run_dir}: no launch group is complete yet (see lammps.out)")
     # 2D trajectories are per unit thickness; fragments per unit thickness too, then x thickness
