@@ -149,3 +149,32 @@ def test_a_run_written_before_the_activation_setting_resumes_on_the_clock(tmp_pa
     (tmp_path / "scene.json").write_text(json.dumps(data))
     old = sequence.load_spec(tmp_path)
     assert old.activation == "clock" and old.template_values(1)["EARLY_END"] == 0
+
+
+def test_a_group_whose_predecessor_does_not_leave_in_time_stops_the_sequence(tmp_path, capsys):
+    """Group time 8 us: erodent 1 (which leaves after about 13-21 us) is cut at 8 us, and group 2
+    waits the limit, 8 us more, without erodent 1 leaving: the sequence stops there, cleanly,
+    with group 1 kept, the stop in held_back.txt, and the analysis naming erodent 2 as never
+    launched."""
+    from erosim.workflow import sequence
+    from erosim.workflow.sequence_analysis import analyze
+
+    single = RhomboidImpact(long_diagonal_m=1.0e-3, speed_mps=60.0, alpha_deg=60.0, theta_deg=0.0, spacing_m=80e-6,
+                            viscosity_alpha=0.0, viscosity_beta=0.0)
+    spec = SequenceImpacts(single=single, n_erodents=2, group_size=1, impact_width_m=1.0e-3, seed=5, group_time_s=8e-6)
+    sequence.prepare(spec, tmp_path)
+    sequence.run(tmp_path)
+    assert sequence.completed_groups(tmp_path) == 1
+    assert sequence.cut_at_time_limit(tmp_path, spec) == [1]
+    stop = sequence.held_back(tmp_path)
+    assert (stop.group, stop.activated, stop.left) == (2, 1, 0)
+    assert stop.time_s == pytest.approx(sequence.group_ends(tmp_path)[1].time_s + 8e-6, abs=30 * 1e-8)
+    summary = analyze(tmp_path, make_plots=False)["summary"]
+    assert summary["erodents_not_launched"] == [2] and summary["held_back_group"] == 2
+    assert summary["erodents_launched"] == 1
+    from erosim.cli.run import _held_back_warning
+
+    assert _held_back_warning(tmp_path, spec.group_time(), "erodents", "sequence")
+    said = capsys.readouterr().err
+    assert "stopped before launch group 2" in said and "only 0 of the 1 erodents" in said
+    assert "sequence.group_time_us" in said

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import sys
 from pathlib import Path
 
 from ..atomic import remove_stale_temporaries
@@ -89,11 +90,26 @@ def _analyze_single(run_dir: Path, wall: float) -> dict:
     return summary
 
 
+def _held_back_warning(run_dir: Path, group_time_s: float, what: str, table: str) -> bool:
+    """Say so on stderr where an after_previous sequence stopped because an erodent did not
+    leave within the wait limit (its finished groups are kept); True if it did."""
+    stop = sequence.held_back(run_dir)
+    if stop is None:
+        return False
+    print(f"erosim run: the sequence stopped before launch group {stop.group} at {1e6 * stop.time_s:.4g} us: only "
+          f"{stop.left} of the {stop.activated} {what} launched had left the target one group time "
+          f"({1e6 * group_time_s:.4g} us) after the group before ended, so the later {what} were never launched; "
+          f"the {stop.group - 1} finished group(s) are kept.  Give a longer {table}.group_time_us, or see "
+          f"docs/scenes.md (launch groups)", file=sys.stderr)
+    return True
+
+
 def _finish_sequence(run_dir: Path, nprocs: int) -> int:
     sequence.run(run_dir, nprocs=nprocs)
     dose = sequence.dose_curve(run_dir)
     write_json_atomic(run_dir / "dose.json", dose)
-    record(run_dir.parent, run_dir, "finished", groups=len(dose["groups"]))
+    held = _held_back_warning(run_dir, sequence.load_spec(run_dir).group_time(), "erodents", "sequence")
+    record(run_dir.parent, run_dir, "held_back" if held else "finished", groups=len(dose["groups"]))
     last = dose["groups"][-1]
     print(f"{last['group']} group(s) done: removed {last['removed_mass_kg']:.3g} kg after "
           f"{last['erodent_mass_kg']:.3g} kg of erodent; dose curve in {run_dir / 'dose.json'}")
@@ -108,7 +124,9 @@ def _finish_sequence(run_dir: Path, nprocs: int) -> int:
 def _finish_overlapping(run_dir: Path, nprocs: int) -> int:
     overlapping.run(run_dir, nprocs=nprocs)
     s = overlapping.analyze(run_dir)["summary"]
-    record(run_dir.parent, run_dir, "finished", groups=s["groups_completed"], removed_mass_kg=s["removed_mass_kg"])
+    held = _held_back_warning(run_dir, overlapping.load_spec(run_dir).group_time(), "particles", "sample")
+    record(run_dir.parent, run_dir, "held_back" if held else "finished", groups=s["groups_completed"],
+           removed_mass_kg=s["removed_mass_kg"])
     rate = s["erosion_rate_steady_state"]
     print(f"{s['groups_completed']} group(s) done: removed {1e6 * s['removed_mass_kg']:.3g} mg after "
           f"{1e6 * s['erodent_mass_kg']:.3g} mg of erodent (cumulative {s['erosion_rate_cumulative']:.3g} kg/kg, "

@@ -70,13 +70,12 @@ def full_matrix() -> list[Case]:
         cases.append(Case(f"v{v:g}_a{a:g}_as0.3", "remedy: artificial stress",
                           {"speed_mps": v, "alpha_deg": a, "artificial_stress": 0.3, "max_time_s": 30e-6},
                           axes={"speed_mps": v, "alpha_deg": a}))
-    # six impacts in three launch groups 150 us apart, with a restart after each group: the second
-    # of a group starts one long diagonal plus a spacing behind the first (clear of it), so it
-    # lands about 110 us after its group starts, and each impact is over in about 20 us (the
-    # automatic group time, 0.33 ms, would triple the cost)
+    # six impacts in three launch groups, with a restart after each: each group when the one
+    # before has left (after_previous), the second of a group one long diagonal plus a spacing
+    # behind the first (clear of it); the automatic group time (0.33 ms) only limits how long a
+    # group may wait and run, so it costs nothing where the erodents leave sooner
     cases.append(Case("sequence6_v45_a90", "many impacts", {"speed_mps": 45.0},
-                      sequence={"n_erodents": 6, "group_size": 2, "impact_width_m": 3e-3, "seed": 7,
-                                "group_time_s": 150e-6},
+                      sequence={"n_erodents": 6, "group_size": 2, "impact_width_m": 3e-3, "seed": 7},
                       axes={"erodents": 6}))
     return cases
 

@@ -100,6 +100,8 @@ def run_case(case: Case, root: Path) -> dict:
             spec = sequence.load_spec(run_dir)
             record["erodents_launched"] = sequence.launched(run_dir, spec, spec.n_groups)
             record["groups_cut_at_time_limit"] = sequence.cut_at_time_limit(run_dir, spec)
+            hb = sequence.held_back(run_dir)
+            record["held_back_group"] = None if hb is None else hb.group
             if record["outcome"] == OK and record["erodents_launched"] < spec.n_erodents:
                 record["outcome"] = NOT_LAUNCHED
         else:

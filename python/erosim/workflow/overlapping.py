@@ -31,7 +31,7 @@ from ..inputs.render import render_to
 from ..spec.materials import target_material
 from ..spec.overlapping import OverlappingImpacts
 from .rundir import versions, write_json_atomic
-from .sequence import completed_groups, group_ends, run_groups
+from .sequence import completed_groups, group_ends, held_back, run_groups
 
 TEMPLATE = "sequence_3d.lmp.j2"
 KIND = "overlapping_3d"
@@ -69,7 +69,8 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=No
     initial = initial if initial is not None else read_frame(run_dir / "target_initial.dump", INITIAL_COLUMNS)
     base_ids = held_base_ids(initial["id"], initial["z"], dx)
     particle_mass = target_material(spec.target_material).density * dx ** 3
-    ends = group_end_times(run_dir)
+    records = group_ends(run_dir)
+    ends = {g: r.time_s for g, r in records.items()}
     rows = []
     for g in range(1, completed_groups(run_dir) + 1):
         f = read_frame(run_dir / f"target_group_{g}.dump", DUMP_COLUMNS)
@@ -80,7 +81,8 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=No
                      "fragments": int(len(set(labels[removed].tolist()))),
                      "end_time_s": ends.get(g),
                      # cut off by the time limit with a particle of the group not yet clear of the target
-                     "ended_at_time_limit": bool(ends.get(g) is not None and ends[g] >= g * spec.group_time() * (1 - 1e-9))})
+                     "ended_at_time_limit": bool(g in records and records[g].left is not None
+                                                 and records[g].left < min(g * spec.group_size, spec.n_particles))})
     return {"groups": rows}
 
 
@@ -166,6 +168,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         "impacts_struck_in_flight": sum(h["struck_in_flight"] for h in hits),
         "launch": spec.launch,
         "groups_ended_at_time_limit": sum(bool(g["ended_at_time_limit"]) for g in groups),
+        # the sequence stopped before this group: a particle before it did not leave in time
+        "held_back_group": None if (hb := held_back(run_dir)) is None else hb.group,
         "simulated_time_s": groups[-1]["end_time_s"],
         **surface, "seed": spec.seed, "particles": int(last.natoms),
     }

@@ -92,13 +92,36 @@ def launched(run_dir: Path, spec: SequenceImpacts, group: int) -> int:
 
 
 def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
-    """The complete groups that ended at their time limit g * group_time rather than when their
-    last erodent had left (under activation after_previous, that erodent then holds back the
-    next group)."""
+    """The complete groups that ended at their time limit rather than when every erodent
+    launched by then had left (under activation after_previous, the one still there then holds
+    back the next group)."""
     # a group's line is written after its dump and restart
     return [g for g, end in sorted(group_ends(run_dir).items())
-            if end.left is not None and spec.activation == "after_previous"
-            and end.time_s >= g * spec.group_time() * (1 - 1e-9)]
+            if spec.activation == "after_previous" and end.left is not None
+            and end.left < min(g * spec.group_size, spec.n_erodents)]
+
+
+def held_back(run_dir: Path) -> "HeldBack | None":
+    """Where an after_previous sequence stopped because a group's first erodent could not be
+    activated within the wait limit (held_back.txt: "<g> <time> <activated> <left>"), with the
+    group number as `group`; None if it did not."""
+    path = Path(run_dir) / "held_back.txt"
+    if not path.is_file():
+        return None
+    words = path.read_text().split()
+    if len(words) < 4 or not words[0].isdigit():
+        return None
+    return HeldBack(int(words[0]), float(words[1]), int(float(words[2])), int(float(words[3])))
+
+
+@dataclass(frozen=True)
+class HeldBack:
+    """The group that could not start, the time, and the erodents activated and left by then."""
+
+    group: int
+    time_s: float
+    activated: int
+    left: int
 
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:

@@ -116,14 +116,14 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     craters = group_craters(st, anchor_ids, dx, 0.5 * spec.target_size()[0], s.thickness_m)
     impacts = []
     not_launched = []
+    stopped = sequence.held_back(run_dir)
     for eid, rows in trajectories.items():
         state = impact_states(rows)
         group = (eid - 1) // spec.group_size + 1
-        if group > len(st):
-            continue
-        if not state["active"]:
+        if not state["active"] and (group <= len(st) or stopped is not None):
             # held back: an erodent before it had not left when the run ended
             not_launched.append(eid)
+        if group > len(st) or not state["active"]:
             continue
         mine = [f for f in fragments if f["erodent"] == eid]
         impacts.append({"erodent": eid, "group": group, **state,
@@ -158,6 +158,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         "groups_completed": len(st), "erodents_launched": int(counts[-1]),
         "erodents_not_launched": sorted(not_launched),
         "groups_ended_at_time_limit": sequence.cut_at_time_limit(run_dir, spec),
+        # the sequence stopped before this group: an erodent before it did not leave in time
+        "held_back_group": None if stopped is None else stopped.group,
         "activation": spec.activation,
         "erodent_mass_kg": float(dose[-1]), "removed_mass_kg": float(removed[-1]),
         "removed_volume_mm3": 1e9 * float(removed[-1]) / material.density,
