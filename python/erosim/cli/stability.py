@@ -54,8 +54,10 @@ def main(args) -> int:
         drift = "" if r["energy_drift_percent"] is None else f" drift {r['energy_drift_percent']:.2f} %"
         print(f"[{k}/{len(cases)}] {case.name}: {r['outcome']}{drift} ({r['wall_seconds']:.1f} s)"
               + ("" if acceptable(r) else "  <-- neither within tolerance nor stopped"), flush=True)
-        report = {"quick": args.quick, "output": str(out), "runs": _in_order(kept + records),
-                  "total_wall_seconds": time.perf_counter() - start}
+        runs = _in_order(kept + records)
+        # the kept records' times count too: with --only, this is still the whole matrix's cost
+        report = {"quick": args.quick, "output": str(out), "runs": runs,
+                  "total_wall_seconds": sum(r["wall_seconds"] for r in runs)}
         write_json_atomic(out, report)    # after every run: an interrupted matrix keeps what it has
     records = report["runs"]
     png = write_map(records, out.with_suffix(".png"))

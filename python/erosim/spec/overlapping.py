@@ -16,8 +16,8 @@ groups (one dose-curve point and one restart per group).  Two launches (``launch
   one behind the other and a rebounding particle can strike the next (fix erodent's contact
   between erodents).
 
-A group ends when all its particles have left, at the latest at g * group_time, a schedule with
-generous allowances.  The target surface is z = 0, the particles fly along +x and down, as in
+A group ends when all its particles have left; it waits at most group_time for its first to be
+activated and runs at most group_time from there, limits with generous allowances.  The target surface is z = 0, the particles fly along +x and down, as in
 the isolated scene (spec.isolated), whose geometry each particle reuses.
 """
 
@@ -146,16 +146,18 @@ class OverlappingImpacts(TargetPhysics):
 
     def group_time(self) -> float:
         """The time limit of a group: the longest of its members' activation offset, flight and
-        allowance, over every group (group g is cut off at g * group_time at the latest)."""
+        allowance, over every group.  A group waits at most this long for its first member to
+        be activated (else the sequence stops: held_back.txt) and then runs at most this long."""
         if self.group_time_s:
             return self.group_time_s
         offsets, spans = self._schedule_s()
         return max(off + span for off, span in zip(offsets, spans))
 
     def activation_times_s(self) -> np.ndarray:
-        """The latest activation of each particle under the time limits (the actual one comes
-        when every particle before has left, fix erodent activate after_previous; together, the
-        members of a group with its first, with_previous)."""
+        """Each particle's activation on the planned schedule, group g starting at (g - 1) x
+        group_time (the actual one comes when every particle before has left, fix erodent
+        activate after_previous; together, the members of a group with its first,
+        with_previous)."""
         t_group = self.group_time()
         offsets, _ = self._schedule_s()
         return np.array([(k // self.group_size) * t_group + off for k, off in enumerate(offsets)])

@@ -17,9 +17,10 @@ class SequenceImpacts(BaseModel):
     """n_erodents identical rhomboids at random points of an impact width, group_size at a time.
     activation "after_previous": a group is activated when every erodent before it has struck
     and left (out of contact, rising, lowest vertex above the start height gap(); fix erodent
-    activate after_previous, leave_height), and group g is cut off at g * group_time_s at the
-    latest.  "clock": group g is activated at (g - 1) * group_time_s whether or not the one
-    before has left (the runs before after_previous existed).  The members of a group are
+    activate after_previous, leave_height); a group waits at most group_time_s for its first
+    member and then runs at most group_time_s.  "clock": group g is activated at
+    (g - 1) * group_time_s whether or not the one before has left (the runs before
+    after_previous existed).  The members of a group are
     activated together; each after the first starts further back along the common flight path,
     by the least distance at which its bounding circle (half the long diagonal about the
     centroid) clears those of the members before it by one spacing, so that no two start inside
@@ -65,7 +66,7 @@ class SequenceImpacts(BaseModel):
     def group_time(self) -> float:
         """Time to cover the start gap and about two erodent sizes at the normal speed, plus the
         longest setback of a group member at the speed: the clock's group interval, or under
-        after_previous the time limit of a group (group g ends at g * group_time() at the latest)."""
+        after_previous the wait and run limit of a group."""
         return self.group_time_s or self._automatic_group_time(self.setbacks_m())
 
     def _automatic_group_time(self, setbacks: np.ndarray) -> float:
