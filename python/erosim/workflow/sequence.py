@@ -49,8 +49,8 @@ def completed_groups(run_dir: Path) -> int:
 
 @dataclass(frozen=True)
 class GroupEnd:
-    """How a complete launch group ended: the simulated time, and (2D runs written since
-    activation after_previous) how many erodents had been activated and had left by then."""
+    """How a complete launch group ended: the simulated time, and (runs written since the
+    counts were recorded) how many erodents had been activated and had left by then."""
 
     time_s: float
     activated: int | None = None
@@ -58,8 +58,8 @@ class GroupEnd:
 
 
 def group_ends(run_dir: Path) -> dict[int, GroupEnd]:
-    """group_times.txt: one "<g> <time> [<activated> <left>]" line per complete group (the 3D
-    template writes the first two words); empty where the file is missing (runs before it)."""
+    """group_times.txt: one "<g> <time> [<activated> <left>]" line per complete group (older 3D
+    runs wrote the first two words); empty where the file is missing (older 2D runs)."""
     path = Path(run_dir) / "group_times.txt"
     out = {}
     if path.is_file():
@@ -101,7 +101,17 @@ def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
             and end.left < min(g * spec.group_size, spec.n_erodents)]
 
 
-def held_back(run_dir: Path) -> "HeldBack | None":
+@dataclass(frozen=True)
+class HeldBack:
+    """The group that could not start, the time, and the erodents activated and left by then."""
+
+    group: int
+    time_s: float
+    activated: int
+    left: int
+
+
+def held_back(run_dir: Path) -> HeldBack | None:
     """Where an after_previous sequence stopped because a group's first erodent could not be
     activated within the wait limit (held_back.txt: "<g> <time> <activated> <left>"), with the
     group number as `group`; None if it did not."""
@@ -112,16 +122,6 @@ def held_back(run_dir: Path) -> "HeldBack | None":
     if len(words) < 4 or not words[0].isdigit():
         return None
     return HeldBack(int(words[0]), float(words[1]), int(float(words[2])), int(float(words[3])))
-
-
-@dataclass(frozen=True)
-class HeldBack:
-    """The group that could not start, the time, and the erodents activated and left by then."""
-
-    group: int
-    time_s: float
-    activated: int
-    left: int
 
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
