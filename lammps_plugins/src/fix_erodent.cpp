@@ -37,6 +37,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 using namespace LAMMPS_NS;
@@ -325,7 +326,7 @@ void FixErodent::activate_due()
     if (bodies[e].activate_with_previous)    // e > 0: the parser refuses it for the first
       due = dyn[e - 1].active != 0;
     else if (bodies[e].activate_after_previous)
-      due = earlier_left;
+      due = earlier_left && group_start_is_clear(static_cast<int>(e));
     else
       due = t >= bodies[e].activate_time * (1.0 - 1e-12);
     if (!dyn[e].active && due) {
@@ -369,6 +370,27 @@ void FixErodent::erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) con
 }
 
 /* ----------------------------------------------------------------------
+   erodent e (after_previous) and the with_previous erodents after it start clear of every
+   active erodent: one that has left may still pass through their start places on its way
+   up, so the group waits for it rather than start inside it (always clear without contact
+   between erodents, which then pass through each other)
+------------------------------------------------------------------------- */
+
+bool FixErodent::group_start_is_clear(int e) const
+{
+  if (!erodent_contact) return true;
+  std::vector<ErodentHit> hits;
+  const int n = static_cast<int>(bodies.size());
+  for (int m = e; m < n && (m == e || bodies[m].activate_with_previous); ++m)
+    for (int o = 0; o < n; ++o) {
+      if (o == m || !dyn[o].active) continue;
+      erodent_hits(m, o, hits);
+      if (!hits.empty()) return false;
+    }
+  return true;
+}
+
+/* ----------------------------------------------------------------------
    an erodent activated inside another active one would be flung out of it by the penalty
    contact at the first step (far more energy than the impact has): stop, naming both
 ------------------------------------------------------------------------- */
@@ -406,6 +428,7 @@ bool FixErodent::has_left(size_t e) const
   const int up = domain->dimension == 2 ? 1 : 2;
   const double v_up = up == 1 ? b.v.y : b.v.z;
   const bool height_set = leave_height > -1e299;
+  if (dyn[e].active && dyn[e].contacts == 0 && flight_misses_the_target(e)) return true;
   if (!(dyn[e].active && (dyn[e].touched || height_set) && dyn[e].contacts == 0 && v_up > 0.0)) return false;
   if (!height_set) return true;
   // a contact flickers off between the episodes of one impact: the lowest vertex must also be
@@ -418,6 +441,46 @@ bool FixErodent::has_left(size_t e) const
       if ((up == 1 ? x.y : x.z) <= leave_height) return false;
     }
   return true;
+}
+
+/* ----------------------------------------------------------------------
+   erodent e can never touch the target again: its straight flight from here (nothing but
+   another erodent acts on it out of contact) never enters the box, which holds every target
+   particle, grown on its non-periodic faces by the erodent's in-plane (3D: full) radius plus
+   two contact radii.  So one knocked sideways in flight, off past the target's edge, has left
+   too: it would otherwise hold back every later erodent for ever.  The top face (y in 2D, z in
+   3D) is raised to leave_height plus that radius where this is higher: the surface itself moves
+   (spring-back, pile-up), which is why leave_height exists
+------------------------------------------------------------------------- */
+
+bool FixErodent::flight_misses_the_target(size_t e) const
+{
+  const auto &b = bodies[e];
+  const bool two_d = domain->dimension == 2;
+  const int up = two_d ? 1 : 2;
+  double radius = 0.0;
+  for (const auto &piece : b.pieces)
+    for (const auto &v : piece.vertices)
+      radius = std::max(radius, std::sqrt(v.x * v.x + v.y * v.y + (two_d ? 0.0 : v.z * v.z)));
+  const double margin = radius + 2.0 * std::max(contact_radius, std::max(reach_rc, 0.0));
+  const double x[3] = {b.x.x, b.x.y, b.x.z};
+  const double v[3] = {b.v.x, b.v.y, b.v.z};
+  // the times at which the ray x + v t (t >= 0) is inside every slab of the grown box
+  double t_in = 0.0, t_out = std::numeric_limits<double>::infinity();
+  for (int d = 0; d < domain->dimension; ++d) {
+    if (domain->periodicity[d]) continue;
+    const double lo = domain->boxlo[d] - margin;
+    double hi = domain->boxhi[d] + margin;
+    if (d == up && leave_height > -1e299) hi = std::max(hi, leave_height + radius);
+    if (v[d] == 0.0) {
+      if (x[d] < lo || x[d] > hi) return true;
+      continue;
+    }
+    const double t1 = (lo - x[d]) / v[d], t2 = (hi - x[d]) / v[d];
+    t_in = std::max(t_in, std::min(t1, t2));
+    t_out = std::min(t_out, std::max(t1, t2));
+  }
+  return t_in > t_out;
 }
 
 /* ---------------------------------------------------------------------- */
