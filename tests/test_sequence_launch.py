@@ -126,6 +126,9 @@ def test_group_records_say_what_was_launched_and_what_was_cut(tmp_path):
     sequence.prepare(spec, tmp_path)
     (tmp_path / "group_times.txt").write_text(f"1 2e-05 1 1\n2 {2 * t!r} 2 1\n3 {3 * t!r} 2 1\n")
     assert [sequence.launched(tmp_path, spec, g) for g in (1, 2, 3)] == [1, 2, 2]
+    # group 2's erodent activated in the step group 1's left: still one launched by group 1
+    (tmp_path / "group_times.txt").write_text(f"1 2e-05 2 1\n2 {2 * t!r} 2 1\n3 {3 * t!r} 2 1\n")
+    assert [sequence.launched(tmp_path, spec, g) for g in (1, 2, 3)] == [1, 2, 2]
     assert sequence.cut_at_time_limit(tmp_path, spec) == [2, 3]
     assert sequence.group_windows(tmp_path, spec, 3) == [(0.0, 2e-05), (2e-05, 2 * t), (2 * t, 3 * t)]
     (tmp_path / "group_times.txt").write_text("1 2e-05\n")

@@ -88,7 +88,8 @@ def launched(run_dir: Path, spec: SequenceImpacts, group: int) -> int:
     back until one before leaves), else every member of the groups up to it."""
     end = group_ends(run_dir).get(group)
     planned = min(group * spec.group_size, spec.n_erodents)
-    return planned if end is None or end.activated is None else end.activated
+    # the next group's first can be activated in the very step this group's last leaves
+    return planned if end is None or end.activated is None else min(end.activated, planned)
 
 
 def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
