@@ -56,6 +56,12 @@ def test_killed_run_resumes_from_the_last_complete_group(tmp_path):
     assert sequence.completed_groups(cut) == 3
     assert (cut / "group_1.restart").stat().st_mtime_ns == stamp      # not recomputed
     assert (cut / "in.resume_1.lammps").is_file()
+    # the resumed part's energy guard compares with the total at the start of the whole run:
+    # rendered in full, and the resumed guard's own reference (written again) is that value
+    e0 = float((cut / "energy_reference.txt").read_text())
+    ref = next(ln for ln in (cut / "in.resume_1.lammps").read_text().splitlines() if ln.startswith("variable E0REF"))
+    assert float(ref.split()[-1]) == e0 and e0 > 0.0
+    assert e0 == float((full / "energy_reference.txt").read_text())
     a, b = _final_erodents(full), _final_erodents(cut)
     scale = np.abs(a).max(axis=0) + 1e-30
     assert np.max(np.abs(a - b) / scale) < 1e-3

@@ -118,6 +118,8 @@ run 100
     ("1.0-step*0.9e-3", "", None, None),                  # a loss is not a fault by default
     ("1.0-step*0.9e-3", "loss yes", 25, "energy loss"),
     ("1.0+step*0.9e-3", "scale 10.0", None, None),        # 9 % of 1 over a scale of 10 = 0.9 %
+    # a resumed run starting 0.45 % above the whole run's E0 = 1: 2.25 % at step 20, not at 25
+    ("1.0045+step*0.9e-3", "reference 1.0", 20, "energy growth"),
 ])
 def test_energy_guard_stops_at_the_first_check_past_the_tolerance(lammps, tmp_path, energy, extra, stop_step, kind):
     script = tmp_path / "in.guard"

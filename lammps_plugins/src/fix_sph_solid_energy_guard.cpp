@@ -32,7 +32,7 @@ FixSPHSolidEnergyGuard::FixSPHSolidEnergyGuard(LAMMPS *lmp, int narg, char **arg
 {
   if (narg < 7)
     error->all(FLERR, "fix sph/solid/energy_guard: expected 'fix ID group sph/solid/energy_guard N v_name "
-                      "tolerance X [scale E] [loss yes|no]'");
+                      "tolerance X [scale E] [loss yes|no] [reference E0]'");
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
   if (nevery < 1) error->all(FLERR, "fix sph/solid/energy_guard: N = {} must be >= 1", nevery);
   if (strncmp(arg[4], "v_", 2) != 0 || strlen(arg[4]) < 3)
@@ -60,8 +60,14 @@ FixSPHSolidEnergyGuard::FixSPHSolidEnergyGuard(LAMMPS *lmp, int narg, char **arg
       if (!(scale > 0.0)) error->all(FLERR, "fix sph/solid/energy_guard: scale = {} must be > 0", scale);
     } else if (key == "loss") {
       both_ways = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+    } else if (key == "reference") {
+      // a resumed run compares with the energy at the start of the whole run, not of this part
+      e0 = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!std::isfinite(e0)) error->all(FLERR, "fix sph/solid/energy_guard: reference = {} must be finite", e0);
+      have_reference = 1;
     } else {
-      error->all(FLERR, "fix sph/solid/energy_guard: unknown keyword '{}'; allowed: tolerance, scale, loss", key);
+      error->all(FLERR, "fix sph/solid/energy_guard: unknown keyword '{}'; allowed: tolerance, scale, loss, reference",
+                 key);
     }
     iarg += 2;
   }

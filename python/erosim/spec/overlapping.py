@@ -283,4 +283,5 @@ class OverlappingImpacts(TargetPhysics):
                 "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.top_m(), "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "NDUMP": self.dump_every,
                 "CFL": self.cfl, "ETOL": self.energy_tolerance, "NGROUPS": self.n_groups, "GSIZE": self.group_size,
-                "NPART": self.n_particles, "TGROUP": self.group_time(), "LEAVE": self.gap_m(), "RESUME": int(resume)}
+                "NPART": self.n_particles, "TGROUP": self.group_time(), "LEAVE": self.gap_m(), "RESUME": int(resume),
+                "E0REF": 0.0}

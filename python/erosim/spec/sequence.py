@@ -161,5 +161,5 @@ class SequenceImpacts(BaseModel):
         width, depth = self.target_size()
         values.update({"LX": width, "LY": depth, "NGROUPS": self.n_groups, "TGROUP": self.group_time(),
                        "GSIZE": self.group_size, "NPART": self.n_erodents, "LEAVE": self.gap(),
-                       "EARLY_END": int(self.activation == "after_previous"), "RESUME": int(resume)})
+                       "EARLY_END": int(self.activation == "after_previous"), "RESUME": int(resume), "E0REF": 0.0})
         return values

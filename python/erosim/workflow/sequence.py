@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -130,6 +131,27 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
     return run_groups(run_dir, load_spec(run_dir), TEMPLATE, nprocs, progress)
 
 
+def initial_total_energy(run_dir: Path) -> float:
+    """The total energy at the start of the whole run, which the energy guard of a resumed part
+    compares with: energy_reference.txt (the guard's own, in full precision), else for runs
+    written before it the first v_etot of energy.0.txt (six digits)."""
+    from ..analysis.lammps_output import read_ave_time
+
+    run_dir = Path(run_dir)
+    ref = run_dir / "energy_reference.txt"
+    words = ref.read_text().split() if ref.is_file() else []
+    if words:
+        value = float(words[0])
+    else:
+        path = run_dir / "energy.0.txt"
+        total = read_ave_time(path).get("v_etot") if path.is_file() else None
+        value = float(total[0]) if total is not None and len(total) else math.nan
+    if not math.isfinite(value) or value == 0.0:
+        raise RuntimeError(f"{run_dir}: cannot resume: neither energy_reference.txt nor energy.0.txt holds the initial "
+                           f"total energy, which the energy guard of the resumed part needs; run it again from the start")
+    return value
+
+
 def run_groups(run_dir: Path, spec, template: str, nprocs: int = 1, progress: bool = False) -> float:
     """Run the launch groups of any group template not yet complete: in.lammps from scratch, or
     in.resume_<k>.lammps (rendered with spec.template_values(k)) from group k's restart."""
@@ -139,7 +161,7 @@ def run_groups(run_dir: Path, spec, template: str, nprocs: int = 1, progress: bo
         return 0.0
     script = "in.lammps" if k == 0 else f"in.resume_{k}.lammps"
     if k > 0:
-        render_to(template, spec.template_values(k), run_dir / script)
+        render_to(template, {**spec.template_values(k), "E0REF": initial_total_energy(run_dir)}, run_dir / script)
     return single_impact.run(run_dir, nprocs=nprocs, progress=progress, script=script)
 
 
