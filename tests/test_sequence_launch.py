@@ -114,25 +114,22 @@ def _separated(a, b):
     return False
 
 
-def test_group_records_say_what_was_launched_and_what_was_cut(tmp_path):
+def test_group_records_say_what_was_cut(tmp_path):
     """group_times.txt as the 2D input writes it, by hand: group 1 ended when its erodent left
-    (20 us), group 2 at its limit (2 x group_time) with its erodent still in contact, so group
-    3's was never launched: 2 launched, group 2 cut.  A 3D-style two-word line counts every
-    planned member; a run on the clock has no time-limit cuts."""
+    (20 us), groups 2 and 3 at their limits with an erodent still in contact: groups 2 and 3
+    cut.  A 3D-style two-word line records no cut; a run on the clock has no time-limit cuts."""
     from erosim.workflow import sequence
 
     spec = SequenceImpacts(single=_single(90.0), n_erodents=3, group_size=1, impact_width_m=3e-3, seed=7)
     t = spec.group_time()
     sequence.prepare(spec, tmp_path)
     (tmp_path / "group_times.txt").write_text(f"1 2e-05 1 1\n2 {2 * t!r} 2 1\n3 {3 * t!r} 2 1\n")
-    assert [sequence.launched(tmp_path, spec, g) for g in (1, 2, 3)] == [1, 2, 2]
-    # group 2's erodent activated in the step group 1's left: still one launched by group 1
+    assert sequence.cut_at_time_limit(tmp_path, spec) == [2, 3]
+    # group 2's erodent activated in the step group 1's left: group 1 is not cut
     (tmp_path / "group_times.txt").write_text(f"1 2e-05 2 1\n2 {2 * t!r} 2 1\n3 {3 * t!r} 2 1\n")
-    assert [sequence.launched(tmp_path, spec, g) for g in (1, 2, 3)] == [1, 2, 2]
     assert sequence.cut_at_time_limit(tmp_path, spec) == [2, 3]
     assert sequence.group_windows(tmp_path, spec, 3) == [(0.0, 2e-05), (2e-05, 2 * t), (2 * t, 3 * t)]
     (tmp_path / "group_times.txt").write_text("1 2e-05\n")
-    assert sequence.launched(tmp_path, spec, 1) == 1 and sequence.launched(tmp_path, spec, 3) == 3
     assert sequence.cut_at_time_limit(tmp_path, spec) == []
     clock = spec.model_copy(update={"activation": "clock"})
     (tmp_path / "group_times.txt").write_text(f"1 {t!r} 1 0\n")
@@ -175,6 +172,11 @@ def test_a_group_whose_predecessor_does_not_leave_in_time_stops_the_sequence(tmp
     summary = analyze(tmp_path, make_plots=False)["summary"]
     assert summary["erodents_not_launched"] == [2] and summary["held_back_group"] == 2
     assert summary["erodents_launched"] == 1
+    # the stability matrix counts the same, so such a run is not "ok" there
+    from erosim.stability.run import launch_record
+
+    assert launch_record(tmp_path) == {"erodents_launched": 1, "groups_cut_at_time_limit": [1],
+                                       "held_back_group": 2}
     from erosim.cli.run import _held_back_warning
 
     assert _held_back_warning(tmp_path, spec.group_time(), "erodents", "sequence")

@@ -97,12 +97,9 @@ def run_case(case: Case, root: Path) -> dict:
         # anything else is a hole in the guards and is reported as such
         record["outcome"] = OK if drift is not None and drift <= tolerance else DRIFT
         if case.sequence is not None:
-            spec = sequence.load_spec(run_dir)
-            record["erodents_launched"] = sequence.launched(run_dir, spec, spec.n_groups)
-            record["groups_cut_at_time_limit"] = sequence.cut_at_time_limit(run_dir, spec)
-            hb = sequence.held_back(run_dir)
-            record["held_back_group"] = None if hb is None else hb.group
-            if record["outcome"] == OK and record["erodents_launched"] < spec.n_erodents:
+            launch = launch_record(run_dir)
+            record.update(launch)
+            if record["outcome"] == OK and launch["erodents_launched"] < case.sequence["n_erodents"]:
                 record["outcome"] = NOT_LAUNCHED
         else:
             try:
@@ -113,6 +110,16 @@ def run_case(case: Case, root: Path) -> dict:
                 record["analysis_error"] = str(exc)
     record["nonfinite_files"] = nonfinite_files(run_dir)
     return record
+
+
+def launch_record(run_dir: Path) -> dict:
+    """How far a sequence run got: erodents launched (those of its complete groups), the groups
+    cut at their time limit, and the group it was held back before (None)."""
+    spec = sequence.load_spec(run_dir)
+    stop = sequence.held_back(run_dir)
+    return {"erodents_launched": sequence.planned_erodents(spec, sequence.completed_groups(run_dir)),
+            "groups_cut_at_time_limit": sequence.cut_at_time_limit(run_dir, spec),
+            "held_back_group": None if stop is None else stop.group}
 
 
 def acceptable(record: dict) -> bool:

@@ -84,13 +84,10 @@ def group_windows(run_dir: Path, spec: SequenceImpacts, groups: int) -> list[tup
     return windows
 
 
-def launched(run_dir: Path, spec: SequenceImpacts, group: int) -> int:
-    """Erodents activated by the end of `group`: as recorded (after_previous can hold a group
-    back until one before leaves), else every member of the groups up to it."""
-    end = group_ends(run_dir).get(group)
-    planned = min(group * spec.group_size, spec.n_erodents)
-    # the next group's first can be activated in the very step this group's last leaves
-    return planned if end is None or end.activated is None else min(end.activated, planned)
+def planned_erodents(spec: SequenceImpacts, groups: int) -> int:
+    """Erodents launched by the end of the first `groups` complete groups: every member of each
+    (a group runs only once its first erodent is activated, and its others go with it)."""
+    return min(groups * spec.group_size, spec.n_erodents)
 
 
 def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
@@ -182,7 +179,7 @@ def dose_curve(run_dir: Path) -> dict:
         d = read_dump(run_dir / f"target_group_{g}.dump")
         anchors = np.isin(d[:, 0].astype(int), base_ids)
         removed, labels = detached(d[:, 2:4], d[:, 8], anchors, dx)
-        count = launched(run_dir, spec, g)
+        count = planned_erodents(spec, g)
         end = ends.get(g)
         rows.append({"group": g, "erodents": count, "erodent_mass_kg": erodent_mass * count,
                      "removed_particles": int(removed.sum()),

@@ -135,7 +135,7 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     # dose curve from the attributed fragments (each particle counted once)
     short = s.long_diagonal_m * math.tan(math.radians(90.0 - s.angularity_deg))
     erodent_mass = s.erodent_density * 0.5 * s.long_diagonal_m * short * s.thickness_m
-    counts = [sequence.launched(run_dir, spec, g.group) for g in st]
+    counts = [sequence.planned_erodents(spec, g.group) for g in st]
     dose = np.array([0.0] + [erodent_mass * n for n in counts])
     per_group = totals(fragments)["removed_mass_by_group_kg"]
     removed = np.cumsum([0.0] + [per_group.get(str(g.group), 0.0) for g in st])
