@@ -370,6 +370,25 @@ void FixErodent::erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) con
 }
 
 /* ----------------------------------------------------------------------
+   the first active erodent (other than e) that erodent e overlaps, with the deepest of e's
+   overlap samples, or -1: the shared test of the activation wait and the activation stop
+------------------------------------------------------------------------- */
+
+int FixErodent::active_overlap(int e, double &depth) const
+{
+  std::vector<ErodentHit> hits;
+  for (int o = 0; o < static_cast<int>(bodies.size()); ++o) {
+    if (o == e || !dyn[o].active) continue;
+    erodent_hits(e, o, hits);
+    if (hits.empty()) continue;
+    depth = 0.0;
+    for (const auto &h : hits) depth = std::max(depth, h.depth);
+    return o;
+  }
+  return -1;
+}
+
+/* ----------------------------------------------------------------------
    erodent e (after_previous) and the with_previous erodents after it start clear of every
    active erodent: one that has left may still pass through their start places on its way
    up, so the group waits for it rather than start inside it (always clear without contact
@@ -379,14 +398,10 @@ void FixErodent::erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) con
 bool FixErodent::group_start_is_clear(int e) const
 {
   if (!erodent_contact) return true;
-  std::vector<ErodentHit> hits;
   const int n = static_cast<int>(bodies.size());
+  double depth;
   for (int m = e; m < n && (m == e || bodies[m].activate_with_previous); ++m)
-    for (int o = 0; o < n; ++o) {
-      if (o == m || !dyn[o].active) continue;
-      erodent_hits(m, o, hits);
-      if (!hits.empty()) return false;
-    }
+    if (active_overlap(m, depth) >= 0) return false;
   return true;
 }
 
@@ -398,20 +413,15 @@ bool FixErodent::group_start_is_clear(int e) const
 void FixErodent::refuse_activation_inside(int e)
 {
   if (!erodent_contact) return;
-  std::vector<ErodentHit> hits;
-  for (int o = 0; o < static_cast<int>(bodies.size()); ++o) {
-    if (o == e || !dyn[o].active) continue;
-    erodent_hits(e, o, hits);
-    double depth = 0.0;
-    for (const auto &h : hits) depth = std::max(depth, h.depth);
-    if (depth > 0.0)
-      error->all(FLERR,
-                 "fix erodent: erodent {} is activated at step {} overlapping erodent {} by {:.4g}{}: launch it "
-                 "later (activate after_previous, or a longer group time) or elsewhere (a wider impact area), or "
-                 "set erodent_contact no to let erodents pass through each other",
-                 bodies[e].id, update->ntimestep, bodies[o].id, depth,
-                 has_left(o) ? "" : ", which has not yet left the target");
-  }
+  double depth = 0.0;
+  const int o = active_overlap(e, depth);
+  if (o >= 0)
+    error->all(FLERR,
+               "fix erodent: erodent {} is activated at step {} overlapping erodent {} by {:.4g}{}: launch it "
+               "later (activate after_previous, or a longer group time) or elsewhere (a wider impact area), or "
+               "set erodent_contact no to let erodents pass through each other",
+               bodies[e].id, update->ntimestep, bodies[o].id, depth,
+               has_left(o) ? "" : ", which has not yet left the target");
 }
 
 /* ----------------------------------------------------------------------
@@ -428,8 +438,9 @@ bool FixErodent::has_left(size_t e) const
   const int up = domain->dimension == 2 ? 1 : 2;
   const double v_up = up == 1 ? b.v.y : b.v.z;
   const bool height_set = leave_height > -1e299;
-  if (dyn[e].active && dyn[e].contacts == 0 && flight_misses_the_target(e)) return true;
-  if (!(dyn[e].active && (dyn[e].touched || height_set) && dyn[e].contacts == 0 && v_up > 0.0)) return false;
+  if (!dyn[e].active || dyn[e].contacts != 0) return false;
+  if (flight_misses_the_target(e)) return true;
+  if (!((dyn[e].touched || height_set) && v_up > 0.0)) return false;
   if (!height_set) return true;
   // a contact flickers off between the episodes of one impact: the lowest vertex must also be
   // above leave_height

@@ -89,6 +89,7 @@ class FixErodent : public Fix {
   void compute_contacts();
   void activate_due();
   void erodent_hits(int ea, int eb, std::vector<ErodentHit> &hits) const;
+  int active_overlap(int e, double &depth) const;
   bool group_start_is_clear(int e) const;
   void refuse_activation_inside(int e);
   bool has_left(size_t e) const;

@@ -31,7 +31,7 @@ from ..inputs.render import render_to
 from ..spec.materials import target_material
 from ..spec.overlapping import OverlappingImpacts
 from .rundir import versions, write_json_atomic
-from .sequence import completed_groups, group_ends, held_back, run_groups
+from .sequence import completed_groups, group_ends, held_back, run_groups, short_of_members
 
 TEMPLATE = "sequence_3d.lmp.j2"
 KIND = "overlapping_3d"
@@ -81,14 +81,9 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=No
                      "fragments": int(len(set(labels[removed].tolist()))),
                      "end_time_s": ends.get(g),
                      # cut off by the time limit with a particle of the group not yet clear of the target
-                     "ended_at_time_limit": bool(g in records and records[g].left is not None
-                                                 and records[g].left < min(g * spec.group_size, spec.n_particles))})
+                     "ended_at_time_limit": g in records and short_of_members(
+                         records[g], min(g * spec.group_size, spec.n_particles))})
     return {"groups": rows}
-
-
-def group_end_times(run_dir: Path) -> dict[int, float]:
-    """Simulated time at the end of each group (group_times.txt)."""
-    return {g: end.time_s for g, end in group_ends(run_dir).items()}
 
 
 def impacts(trajectories: dict, spec: OverlappingImpacts, groups: int) -> list[dict]:

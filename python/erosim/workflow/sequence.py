@@ -58,10 +58,8 @@ class GroupEnd:
     left: int | None = None
 
 
-def group_ends(run_dir: Path) -> dict[int, GroupEnd]:
-    """group_times.txt: one "<g> <time> [<activated> <left>]" line per complete group (older 3D
-    runs wrote the first two words); empty where the file is missing (older 2D runs)."""
-    path = Path(run_dir) / "group_times.txt"
+def _group_lines(path: Path) -> dict[int, GroupEnd]:
+    """Lines "<g> <time> [<activated> <left>]" of group_times.txt or held_back.txt, by group."""
     out = {}
     if path.is_file():
         for line in path.read_text().splitlines():
@@ -70,6 +68,18 @@ def group_ends(run_dir: Path) -> dict[int, GroupEnd]:
                 counts = [int(float(w)) for w in words[2:]] or [None, None]
                 out[int(words[0])] = GroupEnd(float(words[1]), *counts)
     return out
+
+
+def group_ends(run_dir: Path) -> dict[int, GroupEnd]:
+    """group_times.txt: one line per complete group (older 3D runs wrote only "<g> <time>");
+    empty where the file is missing (older 2D runs)."""
+    return _group_lines(Path(run_dir) / "group_times.txt")
+
+
+def short_of_members(end: GroupEnd, members: int) -> bool:
+    """A group ended at its time limit: fewer of the erodents launched by then had left than
+    its `members` (erodents up to the end of the group); unknown (no counts) is not short."""
+    return end.left is not None and end.left < members
 
 
 def group_windows(run_dir: Path, spec: SequenceImpacts, groups: int) -> list[tuple[float, float]]:
@@ -95,9 +105,9 @@ def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
     launched by then had left (under activation after_previous, the one still there then holds
     back the next group)."""
     # a group's line is written after its dump and restart
-    return [g for g, end in sorted(group_ends(run_dir).items())
-            if spec.activation == "after_previous" and end.left is not None
-            and end.left < min(g * spec.group_size, spec.n_erodents)]
+    if spec.activation != "after_previous":
+        return []
+    return [g for g, end in sorted(group_ends(run_dir).items()) if short_of_members(end, planned_erodents(spec, g))]
 
 
 @dataclass(frozen=True)
@@ -114,13 +124,10 @@ def held_back(run_dir: Path) -> HeldBack | None:
     """Where an after_previous sequence stopped because a group's first erodent could not be
     activated within the wait limit (held_back.txt: "<g> <time> <activated> <left>"), with the
     group number as `group`; None if it did not."""
-    path = Path(run_dir) / "held_back.txt"
-    if not path.is_file():
-        return None
-    words = path.read_text().split()
-    if len(words) < 4 or not words[0].isdigit():
-        return None
-    return HeldBack(int(words[0]), float(words[1]), int(float(words[2])), int(float(words[3])))
+    for g, end in _group_lines(Path(run_dir) / "held_back.txt").items():
+        if end.left is not None:
+            return HeldBack(g, end.time_s, end.activated, end.left)
+    return None
 
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
