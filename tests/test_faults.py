@@ -77,7 +77,7 @@ def test_kill_while_writing_the_final_dump_then_resume(square_run, tmp_path, cap
     assert "target_final.dump" in err and ("cut short" in err or "announces 3400 atoms" in err)
     assert not (cut / "summary.json").exists()
     out, resumed = _resume(cut, capsys)
-    assert "did not finish, running it again" in out
+    assert "did not finish; ran again from the start (it has no complete checkpoint)" in out
     assert _numbers(resumed) == _numbers(summary)
     assert read_dump(dump).shape == (3400, 10)
 

@@ -62,6 +62,11 @@ def test_killed_run_resumes_from_the_last_complete_group(tmp_path):
     ref = next(ln for ln in (cut / "in.resume_1.lammps").read_text().splitlines() if ln.startswith("variable E0REF"))
     assert float(ref.split()[-1]) == e0 and e0 > 0.0
     assert e0 == float((full / "energy_reference.txt").read_text())
+    # the resumed part's clock goes on from the restart (LAMMPS alone would start it at 0 again)
+    ends_full, ends_cut = sequence.group_ends(full), sequence.group_ends(cut)
+    assert ends_cut[1] == ends_full[1]
+    for g in (2, 3):
+        assert ends_cut[g].time_s == pytest.approx(ends_full[g].time_s, rel=1e-3)
     a, b = _final_erodents(full), _final_erodents(cut)
     scale = np.abs(a).max(axis=0) + 1e-30
     assert np.max(np.abs(a - b) / scale) < 1e-3

@@ -90,7 +90,7 @@ def test_a_failed_row_is_recorded_and_the_others_are_kept(tmp_path, monkeypatch,
     assert "point 2 failed (lmp exited with status 1)" in capsys.readouterr().err
 
 
-def _record_artificial_stress(run_dir, case, spacing_um, nprocs, dimension, slice_layers, rate_model, eps):
+def _record_artificial_stress(run_dir, case, spacing_um, nprocs, dimension, slice_layers, rate_model, eps, continued=False):
     """Stands in for a run (in the worker process): writes the epsilon the run's input would get."""
     from erosim.cli.validate import _spec
 

@@ -7,7 +7,8 @@ artificial-viscosity dissipation (``c_en[6]``, part of internal), erodent kineti
 (``f_ero[2]``), contact damping work (``f_ero[3]``) and the total ``v_etot`` = target kinetic +
 internal + erodent kinetic + contact + sliding + damping, which a stable model conserves (the
 reference accepted runs within about 3 %).  A sequence run writes ``energy.<k>.txt`` per launch
-(k = the group it resumed from); rows repeated after a resume are dropped.
+(k = the group it resumed from), a single impact ``energy.txt`` and ``energy.<k>.txt`` per resume
+from a checkpoint; each part's rows supersede those an earlier part wrote from its first time on.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .lammps_output import read_ave_time, run_parts
+from .lammps_output import current_rows, read_ave_time, run_parts
 
 NAMES = {"time": "v_t", "target_kinetic": "c_en[1]", "internal": "c_en[2]", "plastic": "c_en[4]",
          "viscous": "c_en[6]", "erodent_kinetic": "f_ero[4]", "contact": "f_ero[1]", "sliding": "f_ero[2]",
@@ -29,17 +30,16 @@ def energy_files(run_dir: str | Path) -> list[Path]:
 
 def energy_histories(run_dir: str | Path) -> dict[str, np.ndarray]:
     """Histories keyed by the names of :data:`NAMES` (J; per unit thickness in 2D); {} if none."""
-    pieces: list[dict[str, np.ndarray]] = []
-    last_time = -np.inf
-    for path in energy_files(run_dir):
-        cols = read_ave_time(path)
+    tables = []
+    files = energy_files(run_dir)
+    for i, path in enumerate(files):
+        cols = read_ave_time(path, torn_end_ok=i + 1 < len(files))
         missing = [raw for raw in NAMES.values() if raw not in cols]
         if missing:
             raise ValueError(f"{path}: no energy column {', '.join(missing)}; has {', '.join(cols)}")
-        keep = cols["v_t"] > last_time
-        pieces.append({name: cols[raw][keep] for name, raw in NAMES.items()})
-        if keep.any():
-            last_time = float(cols["v_t"][keep][-1])
+        tables.append(cols)
+    keep = current_rows([cols["v_t"] for cols in tables])
+    pieces = [{name: cols[raw][k] for name, raw in NAMES.items()} for cols, k in zip(tables, keep)]
     if not pieces:
         return {}
     return {name: np.concatenate([p[name] for p in pieces]) for name in NAMES}

@@ -2,8 +2,10 @@
 
 Trajectory files have one row per erodent per output step with the columns of
 :data:`TRAJECTORY_COLUMNS`.  A sequence run writes one file per launch (``erodent.0.txt``, then
-``erodent.<k>.txt`` after a resume from group k); :func:`read_trajectories` joins them, keeping
-for each erodent only rows later than those already read (a resumed run repeats the restart step).
+``erodent.<k>.txt`` after a resume from group k), a single impact ``erodent.txt`` and then
+``erodent.<k>.txt`` per resume from a checkpoint; :func:`read_trajectories` joins them, each part's
+rows superseding those an earlier part wrote from its first step on (the killed part ran on past
+the restart it is resumed from).
 
 The quaternion in the trajectory turns the body's *principal* frame into the lab frame, and the
 principal frame is an eigenbasis of the inertia tensor, which for a square (or any shape with
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .lammps_output import run_parts
+from .lammps_output import current_rows, numeric_rows, run_parts
 
 TRAJECTORY_COLUMNS = ("step", "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "qw", "qx", "qy",
                       "qz", "fx", "fy", "fz", "ke", "contacts", "active")
@@ -31,7 +33,7 @@ COL = {name: i for i, name in enumerate(TRAJECTORY_COLUMNS)}
 
 
 def trajectory_files(run_dir: str | Path) -> list[Path]:
-    """erodent.txt, or erodent.<k>.txt in order of k (a sequence run and its resumes)."""
+    """erodent.txt, then erodent.<k>.txt in order of k (the parts of a resumed run)."""
     files = run_parts(run_dir, "erodent")
     if files:
         return files
@@ -39,23 +41,24 @@ def trajectory_files(run_dir: str | Path) -> list[Path]:
 
 
 def read_trajectories(paths) -> dict[int, np.ndarray]:
-    """Rows per erodent id (time order), joined over the files in the order given."""
-    out: dict[int, list[np.ndarray]] = {}
-    last_step: dict[int, float] = {}
-    for path in paths:
-        table = np.loadtxt(path, comments="#", ndmin=2)
+    """Rows per erodent id (time order), joined over the files in the order given (the parts
+    of a run: each part's rows supersede an earlier part's from its first step on)."""
+    tables = []
+    paths = list(paths)
+    for i, path in enumerate(paths):
+        table = numeric_rows(path, torn_end_ok=i + 1 < len(paths))
         if table.size == 0:
             continue
         if table.shape[1] != len(TRAJECTORY_COLUMNS):
             raise ValueError(f"{path}: {table.shape[1]} columns, a trajectory has {len(TRAJECTORY_COLUMNS)} "
                              f"({' '.join(TRAJECTORY_COLUMNS)})")
-        for eid in (int(e) for e in np.unique(table[:, COL["id"]])):
-            rows = table[table[:, COL["id"]] == eid]
-            rows = rows[rows[:, COL["step"]] > last_step.get(eid, -1.0)]
-            if len(rows):
-                out.setdefault(eid, []).append(rows)
-                last_step[eid] = float(rows[-1, COL["step"]])
-    return {eid: np.vstack(parts) for eid, parts in sorted(out.items())}
+        tables.append(table)
+    out: dict[int, np.ndarray] = {}
+    for eid in sorted({int(e) for table in tables for e in np.unique(table[:, COL["id"]])}):
+        rows = [table[table[:, COL["id"]] == eid] for table in tables]
+        keep = current_rows([r[:, COL["step"]] for r in rows])
+        out[eid] = np.vstack([r[k] for r, k in zip(rows, keep)])
+    return out
 
 
 @dataclass(frozen=True)

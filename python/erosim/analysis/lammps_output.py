@@ -9,16 +9,30 @@ import numpy as np
 
 
 def run_parts(run_dir: str | Path, stem: str, suffix: str = ".txt") -> list[Path]:
-    """The files one output of a run was written to: <stem>.<k><suffix> in order of k (a sequence
-    and its resumes write one per part), else <stem><suffix> when it exists, else []."""
+    """The files one output of a run was written to, in the order they were written: <stem><suffix>
+    (a single impact's first part) when it exists, then <stem>.<k><suffix> in order of k (a
+    sequence's parts, or a single impact's resumes); [] when there are none."""
     run_dir = Path(run_dir)
     pattern = re.compile(re.escape(stem) + r"\.(\d+)" + re.escape(suffix))
     parts = sorted((int(m.group(1)), p) for p in run_dir.glob(f"{stem}.*{suffix}")
                    if (m := pattern.fullmatch(p.name)))
-    if parts:
-        return [p for _, p in parts]
     single = run_dir / f"{stem}{suffix}"
-    return [single] if single.is_file() else []
+    return ([single] if single.is_file() else []) + [p for _, p in parts]
+
+
+def current_rows(keys: list[np.ndarray]) -> list[np.ndarray]:
+    """Which rows of each part of a resumed run to keep (boolean masks), given each part's
+    step or time column: a part resumed from a checkpoint recomputes everything from its first
+    row on, so the rows an earlier part wrote from there (up to where it was killed) are
+    superseded; the last part keeps all its rows."""
+    masks = []
+    later_start = np.inf
+    for key in reversed(keys):
+        key = np.asarray(key, dtype=float)
+        masks.append(key < later_start)
+        if len(key):
+            later_start = min(later_start, float(key.min()))
+    return masks[::-1]
 
 
 def read_thermo(log_file: str | Path) -> list[dict[str, np.ndarray]]:
@@ -47,8 +61,24 @@ def read_thermo(log_file: str | Path) -> list[dict[str, np.ndarray]]:
     return tables
 
 
-def read_ave_time(path: str | Path) -> dict[str, np.ndarray]:
-    """Columns of a fix ave/time file (one row per output), keyed by the header names."""
+def numeric_rows(path: str | Path, torn_end_ok: bool = False) -> np.ndarray:
+    """The numeric rows of a text table ('#' comments skipped), 2D.  torn_end_ok: the file is an
+    earlier part of a resumed run, killed while it wrote, so its last line may be cut short; that
+    line is dropped (a later part supersedes it anyway)."""
+    if not torn_end_ok:
+        return np.loadtxt(path, comments="#", ndmin=2)
+    lines = [ln for ln in Path(path).read_text(errors="replace").splitlines(keepends=True)
+             if ln.strip() and not ln.lstrip().startswith("#")]
+    if lines and not lines[-1].endswith("\n"):
+        lines.pop()
+    if lines and len(lines[-1].split()) != len(lines[0].split()):
+        lines.pop()
+    return np.loadtxt(lines, ndmin=2) if lines else np.empty((0, 0))
+
+
+def read_ave_time(path: str | Path, torn_end_ok: bool = False) -> dict[str, np.ndarray]:
+    """Columns of a fix ave/time file (one row per output), keyed by the header names
+    (torn_end_ok: see numeric_rows)."""
     names: list[str] = []
     with open(path) as fh:
         for line in fh:
@@ -56,7 +86,9 @@ def read_ave_time(path: str | Path) -> dict[str, np.ndarray]:
                 names = line[1:].split()
             else:
                 break
-    data = np.loadtxt(path, comments="#", ndmin=2)
+    data = numeric_rows(path, torn_end_ok)
+    if data.size == 0:
+        return {name: np.empty(0) for name in names}
     if len(names) != data.shape[1]:
         names = [f"c{i}" for i in range(data.shape[1])]
     return {name: data[:, i] for i, name in enumerate(names)}

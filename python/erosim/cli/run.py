@@ -17,7 +17,8 @@ from ..workflow.rundir import new_scene_run_dir, write_json_atomic
 def add_parser(sub):
     p = sub.add_parser("run", help="run a scene file locally")
     p.add_argument("scene", nargs="?", help="scene file (TOML); not needed with --resume")
-    p.add_argument("--resume", help="run directory to complete from its last finished launch group")
+    p.add_argument("--resume", help="run directory to complete: a sequence from its last finished launch group, "
+                                    "a single impact from its newest checkpoint")
     p.add_argument("--np", type=int, default=None, help="MPI ranks (default: the scene's run.nprocs)")
     p.add_argument("--out", default="runs", help="directory that receives the run directory")
     p.add_argument("--no-progress", action="store_true")
@@ -84,7 +85,8 @@ def _failure_recorded(run_dir: Path):
 
 def _analyze_single(run_dir: Path, wall: float) -> dict:
     summary = single_impact.analyze(run_dir)
-    summary["wall_seconds"] = wall
+    summary["wall_seconds"] = wall          # of the last launch; cpu_seconds covers every part
+    summary["cpu_seconds"] = single_impact.cpu_seconds(run_dir)
     write_json_atomic(run_dir / "summary.json", summary)
     record(run_dir.parent, run_dir, "finished", depth_um=summary["depth_um"])
     return summary
@@ -150,8 +152,8 @@ def _finish_sample(run_dir: Path, workers: int, progress: bool) -> int:
 
 def resume(run_dir: Path, nprocs: int, progress: bool) -> int:
     """Continue an interrupted run: a sequence from its last complete group; a single impact
-    whose LAMMPS run finished (lammps.finished.json) is only analysed again, one without it is
-    run again (it has no intermediate restart)."""
+    whose LAMMPS run finished is only analysed again, one that did not continues from its newest
+    complete checkpoint (or runs again from the start where it has none)."""
     import json
 
     plan = run_dir / "plan.json"
@@ -175,13 +177,13 @@ def resume(run_dir: Path, nprocs: int, progress: bool) -> int:
     if (run_dir / "summary.json").is_file():
         print(f"erosim run --resume: {run_dir} is complete")
         return 0
-    marker = single_impact.finished_marker(run_dir)
+    marker = single_impact.lammps_finished(run_dir)
     with _failure_recorded(run_dir):
-        if marker.is_file():
+        if marker is not None:
             print(f"erosim run --resume: {run_dir}: the LAMMPS run is complete, analysing it again")
             wall = json.loads(marker.read_text())["wall_seconds"]
         else:
-            print(f"erosim run --resume: {run_dir}: the LAMMPS run did not finish, running it again")
-            wall = single_impact.run(run_dir, nprocs=nprocs, progress=progress)
+            wall, how = single_impact.resume(run_dir, nprocs=nprocs, progress=progress)
+            print(f"erosim run --resume: {run_dir}: the LAMMPS run did not finish; {how}")
         _analyze_single(run_dir, wall)
     return 0

@@ -135,13 +135,42 @@ def _spec(case: dict, spacing_um: float, dimension: int = 2, slice_layers: int =
 
 
 def _run_case(run_dir: str, case: dict, spacing_um: float, nprocs: int, dimension: int = 2,
-              slice_layers: int = 4, rate_model: str = "reference", artificial_stress: float = 0.0) -> dict:
+              slice_layers: int = 4, rate_model: str = "reference", artificial_stress: float = 0.0,
+              continued: bool = False) -> dict:
+    """Run one row into run_dir and analyse it; continued: run_dir holds this row's unfinished
+    run (continuable_run_dir), which goes on from its newest checkpoint, or is only analysed
+    where its LAMMPS run had finished."""
     run_dir = Path(run_dir)
-    spec = _spec(case, spacing_um, dimension, slice_layers, rate_model, artificial_stress)
-    single_impact.prepare(spec, run_dir)
     t0 = time.process_time()
-    wall = single_impact.run(run_dir, nprocs=nprocs, progress=False)
+    if not continued:
+        single_impact.prepare(_spec(case, spacing_um, dimension, slice_layers, rate_model, artificial_stress), run_dir)
+        wall = single_impact.run(run_dir, nprocs=nprocs, progress=False)
+    elif single_impact.lammps_finished(run_dir) is None:
+        wall, how = single_impact.resume(run_dir, nprocs=nprocs, progress=False)
+        print(f"point {int(case['point'])}: {run_dir}: {how}", flush=True)
+    else:
+        wall = None                       # finished before: its recorded wall time
     return _analysed_row(run_dir, case, wall, nprocs, t0)
+
+
+def continuable_run_dir(row: dict | None, spec: RhomboidImpact) -> Path | None:
+    """The run directory of an unfinished row of an earlier report that this row can go on with:
+    the same scene, written by this plugin and LAMMPS, and either finished (only its analysis
+    was lost) or holding a complete checkpoint; None otherwise (the row runs afresh)."""
+    from ..workflow import checkpoint
+
+    run_dir = Path(row["run_dir"]) if row and row.get("run_dir") else None
+    if run_dir is None or not (run_dir / "scene.json").is_file():
+        return None
+    try:
+        same_scene = single_impact.load_spec(run_dir) == spec
+    except (OSError, ValueError):
+        return None
+    if not same_scene or checkpoint.version_change(run_dir, versions()) is not None:
+        return None
+    if single_impact.lammps_finished(run_dir) is not None or checkpoint.latest_checkpoint(run_dir) is not None:
+        return run_dir
+    return None
 
 
 def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0: float) -> dict:
@@ -189,6 +218,11 @@ def main(args) -> int:
                 **_material_settings(cases)}
     kept = resumed_rows(args.resume, settings, cases, getattr(args, "materials", None),
                         getattr(args, "target_material", None)) if getattr(args, "resume", None) else {}
+    # the earlier report's unfinished rows, whose run directories may go on from a checkpoint
+    unfinished = {}
+    if getattr(args, "resume", None):
+        unfinished = {int(r["point"]): r for r in json.loads(Path(args.resume).read_text())["rows"]
+                      if r.get("point") is not None and int(r["point"]) not in kept}
     if getattr(args, "reanalyze", False):
         if not kept:
             raise ValueError("--reanalyze: needs --resume REPORT with completed rows")
@@ -204,21 +238,36 @@ def main(args) -> int:
 
     def assemble(pending: str) -> dict:
         """The report of the rows run so far and the kept ones; `pending` names a row still to run."""
-        rows = [rows_run.get(int(c["point"])) or kept.get(int(c["point"]))
-                or failed_row(c, None, RuntimeError(pending if int(c["point"]) in to_run else
-                                                    "not run: not among --points")) for c in cases]
-        return _report(cases, rows, settings)
+        def row_of(case: dict) -> dict:
+            point = int(case["point"])
+            if point in rows_run or point in kept:
+                return rows_run.get(point) or kept[point]
+            if point in to_run:       # names its run directory: a later --resume continues it
+                return failed_row(case, dirs.get(point), RuntimeError(pending))
+            return failed_row(case, None, RuntimeError("not run: not among --points"))
 
+        return _report(cases, [row_of(c) for c in cases], settings)
+
+    dirs: dict[int, Path] = {}
+    continued: set[int] = set()
     if todo:
-        root = new_run_dir(args.out, "validate-rhomboid")
-        dirs = {}
         for case in todo:
+            point = int(case["point"])
+            spec = _spec(case, args.spacing_um, args.dimension, args.slice_layers, args.rate_model, eps)
+            if (found := continuable_run_dir(unfinished.get(point), spec)) is not None:
+                dirs[point] = found
+                continued.add(point)
+                print(f"point {point}: continuing {found}", flush=True)
+        fresh = [c for c in todo if int(c["point"]) not in continued]
+        root = new_run_dir(args.out, "validate-rhomboid") if fresh else None
+        for case in fresh:
             d = root / f"point-{int(case['point']):03d}"
             d.mkdir()
             dirs[int(case["point"])] = d
         with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
             futures = {pool.submit(_run_case, str(dirs[int(c["point"])]), c, args.spacing_um, args.np, args.dimension,
-                                   args.slice_layers, args.rate_model, eps): c for c in todo}
+                                   args.slice_layers, args.rate_model, eps, int(c["point"]) in continued): c
+                       for c in todo}
             for fut in as_completed(futures):
                 case = futures[fut]
                 point = int(case["point"])

@@ -14,6 +14,9 @@ DATA = Path(__file__).resolve().parents[3] / "data"
 RHOMBOID_CASES = DATA / "rhomboid_impacts_al6061.csv"
 # long diagonals of the reference study's particles, by angularity (square, sharper rhombus)
 DEFAULT_LONG_DIAGONAL_M = {45.0: 4.75e-3, 60.0: 5.78e-3}
+# steps between checkpoints of a single impact (how to run it, not what: not a field of the
+# spec); about 25 min of a 10 um row on two ranks, well under a second of writing at 60 um
+CHECKPOINT_STEPS = 1000
 
 
 class RhomboidImpact(TargetPhysics):
@@ -102,8 +105,16 @@ class RhomboidImpact(TargetPhysics):
         c_l = math.sqrt(bulk_speed2 + 4.0 * m.shear_modulus / (3.0 * m.density))
         return self.fixed_step_cfl * 1.2 * self.spacing_m / c_l
 
-    def template_values(self) -> dict:
-        """Values for input_templates/rhomboid_2d.lmp.j2 (the renderer formats them)."""
+    def template_values(self, checkpoint_steps: int = CHECKPOINT_STEPS, part: int = 0,
+                        restart_file: str = "none", initial_energy: float = 0.0) -> dict:
+        """Values for input_templates/rhomboid_2d.lmp.j2 (the renderer formats them).
+        checkpoint_steps: steps between checkpoints (0: none); part k > 0 continues the run from
+        restart_file, its energy guard comparing with initial_energy (the whole run's start)."""
+        if checkpoint_steps < 0:
+            raise ValueError(f"checkpoint_steps = {checkpoint_steps} must be >= 0 (0: no checkpoints)")
+        if part < 0 or (part > 0 and not (math.isfinite(initial_energy) and initial_energy != 0.0)):
+            raise ValueError(f"part {part}: a resumed part needs the run's initial total energy "
+                             f"(got {initial_energy}); part must be >= 0")
         target = self.material()
         material = target.template_values(self.rate_model, self.thermal_softening, self.damage)
         vp, vs = target.wave_speeds()
@@ -117,6 +128,7 @@ class RhomboidImpact(TargetPhysics):
             "ETOL": self.energy_tolerance,
             "CLUMP": self.clump_fraction, "DTFIX": self.fixed_time_step(), "CFL_LIMIT": self.cfl_limit,
             **({"LZ": self.slice_layers * self.spacing_m} if self.dimension == 3 else {}),
+            "CHECKPOINT": int(checkpoint_steps), "PART": int(part), "RESTART": restart_file, "E0REF": initial_energy,
         }
 
 

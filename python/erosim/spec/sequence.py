@@ -156,7 +156,7 @@ class SequenceImpacts(BaseModel):
 
     def template_values(self, resume: int = 0) -> dict:
         values = self.single.template_values()
-        for key in ("A", "H", "V", "ALPHA", "THETA", "TMAX", "RHO_E"):
+        for key in ("A", "H", "V", "ALPHA", "THETA", "TMAX", "RHO_E", "CHECKPOINT", "PART", "RESTART"):
             values.pop(key)
         width, depth = self.target_size()
         values.update({"LX": width, "LY": depth, "NGROUPS": self.n_groups, "TGROUP": self.group_time(),

@@ -56,6 +56,19 @@ def git_hash() -> str | None:
         return None
 
 
+def plugin_sha256() -> str | None:
+    """SHA-256 of the LAMMPS plugin the runs load (None before it is built): a checkpoint is
+    continued only by the plugin that wrote it (erosim.workflow.checkpoint)."""
+    import hashlib
+
+    from ..plugin import plugin_path
+
+    try:
+        return hashlib.sha256(plugin_path().read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
 def versions() -> dict:
     from importlib import metadata
 
@@ -66,4 +79,5 @@ def versions() -> dict:
             return None
 
     return {"erosim": __version__, "erosim_git": git_hash(), "lammps_wheel": version("lammps"),
-            "mpich": version("mpich"), "numpy": version("numpy")}
+            "mpich": version("mpich"), "numpy": version("numpy"),
+            "plugin_sha256": plugin_sha256()}

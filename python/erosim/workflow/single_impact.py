@@ -23,14 +23,22 @@ from ..analysis.tumbling import tumbling
 from ..atomic import atomic_path
 from ..inputs.render import render_to
 from ..launch.local import build_argv, child_environment, failure_message
-from ..spec.rhomboid import RhomboidImpact
+from ..spec.rhomboid import CHECKPOINT_STEPS, RhomboidImpact
+from . import checkpoint
 from .rundir import versions, write_json_atomic
 
-def prepare(spec: RhomboidImpact, run_dir: Path) -> Path:
-    """Write scene.json, versions.json and the rendered in.lammps into run_dir."""
+def prepare(spec: RhomboidImpact, run_dir: Path, checkpoint_steps: int = CHECKPOINT_STEPS) -> Path:
+    """Write scene.json, versions.json and the rendered in.lammps into run_dir (checkpoints every
+    checkpoint_steps steps, 0: none)."""
     write_json_atomic(run_dir / "scene.json", {"kind": "rhomboid_2d", **spec.model_dump()})
     write_json_atomic(run_dir / "versions.json", versions())
-    return render_to(spec.template_name(), spec.template_values(), run_dir / "in.lammps")
+    return render_to(spec.template_name(), spec.template_values(checkpoint_steps), run_dir / "in.lammps")
+
+
+def load_spec(run_dir: Path) -> RhomboidImpact:
+    """The specification prepare() wrote to scene.json."""
+    data = json.loads((Path(run_dir) / "scene.json").read_text())
+    return RhomboidImpact(**{k: v for k, v in data.items() if k != "kind"})
 
 
 def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float | None = None,
@@ -63,8 +71,44 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
     cpu = _children_cpu_seconds() - cpu_before
     # written only after LAMMPS exited cleanly: every output it wrote is complete and flushed
     write_json_atomic(finished_marker(run_dir, script),
-                      {"script": script, "argv": argv, "wall_seconds": wall, "cpu_seconds": cpu})
+                      {"script": script, "argv": argv, "nprocs": nprocs, "wall_seconds": wall, "cpu_seconds": cpu})
+    checkpoint.remove_checkpoints(run_dir)        # the run has ended: nothing to continue from
     return wall
+
+
+def resume(run_dir: Path, nprocs: int = 1, progress: bool = False) -> tuple[float, str]:
+    """Continue a single impact whose LAMMPS run did not finish: from its newest complete
+    checkpoint as the next part (in.resume_<k>.lammps), or from the start where it has none or
+    the plugin or LAMMPS changed since it started.  Returns the wall time of this launch and a
+    sentence saying which it did."""
+    run_dir = Path(run_dir)
+    spec = load_spec(run_dir)
+    latest = checkpoint.latest_checkpoint(run_dir)
+    current = versions()
+    change = checkpoint.version_change(run_dir, current) if latest is not None else None
+    if latest is None or change is not None:
+        why = "it has no complete checkpoint" if latest is None else f"its checkpoint cannot be continued: {change}"
+        checkpoint.discard_resumed_parts(run_dir)
+        checkpoint.remove_checkpoints(run_dir)
+        if change is not None:          # the new start runs with the current software
+            write_json_atomic(run_dir / "versions.json", current)
+        wall = run(run_dir, nprocs=nprocs, progress=progress, max_time_s=spec.expected_duration_s())
+        return wall, f"ran again from the start ({why})"
+    parts = checkpoint.resumed_parts(run_dir)
+    k = (parts[-1] if parts else 0) + 1
+    script = f"in.resume_{k}.lammps"
+    values = spec.template_values(checkpoint.checkpoint_steps(run_dir), part=k, restart_file=latest.name,
+                                  initial_energy=checkpoint.initial_total_energy(run_dir))
+    render_to(spec.template_name(), values, run_dir / script)
+    write_json_atomic(run_dir / f"versions.resume_{k}.json", current)
+    wall = run(run_dir, nprocs=nprocs, progress=progress, max_time_s=spec.expected_duration_s(), script=script)
+    return wall, f"continued from {latest.name} as part {k} ({script})"
+
+
+def lammps_finished(run_dir: Path) -> Path | None:
+    """The finished marker of the run's latest part, None while that part has not ended cleanly."""
+    marker = finished_marker(run_dir, checkpoint.last_script(run_dir))
+    return marker if marker.is_file() else None
 
 
 def _children_cpu_seconds() -> float:
@@ -77,9 +121,54 @@ def _children_cpu_seconds() -> float:
 
 
 def cpu_seconds(run_dir: Path, script: str = "in.lammps") -> float | None:
-    """The CPU seconds run() recorded for a finished script, None when the run predates it."""
-    marker = finished_marker(run_dir, script)
-    return json.loads(marker.read_text()).get("cpu_seconds") if marker.is_file() else None
+    """The CPU seconds run() recorded for a finished script, None when the run predates it.  For
+    a single impact resumed from checkpoints (script in.lammps): the sum over its parts, a part
+    killed after its last checkpoint counted up to the step the next part started from, as its
+    wall time then (thermo cpu) times its ranks; None when a finished part predates the record."""
+    parts = checkpoint.resumed_parts(run_dir) if script == "in.lammps" else []
+    if not parts:
+        marker = finished_marker(run_dir, script)
+        return json.loads(marker.read_text()).get("cpu_seconds") if marker.is_file() else None
+    scripts = ["in.lammps"] + [f"in.resume_{k}.lammps" for k in parts]
+    total = 0.0
+    for i, name in enumerate(scripts):
+        marker = finished_marker(run_dir, name)
+        if marker.is_file():
+            cpu = json.loads(marker.read_text()).get("cpu_seconds")
+        elif i + 1 < len(scripts):
+            cpu = _killed_part_cpu(run_dir, name, scripts[i + 1])
+        else:
+            cpu = None                    # the last part is still running, or was killed
+        if cpu is None:
+            return None
+        total += cpu
+    return total
+
+
+def _log_of(script: str) -> str:
+    return "log.lammps" if script == "in.lammps" else f"log.{Path(script).stem}.lammps"
+
+
+def _killed_part_cpu(run_dir: Path, script: str, next_script: str) -> float | None:
+    """Wall time x ranks of a killed part up to the first step of the part that continued it
+    (the work after that was recomputed), from the thermo 'cpu' column of the two logs."""
+    from ..analysis.lammps_output import read_thermo
+
+    mine, after = read_thermo(run_dir / _log_of(script)), read_thermo(run_dir / _log_of(next_script))
+    if not mine or not after or "CPU" not in mine[-1] or not len(after[0].get("Step", [])):
+        return None
+    steps, wall = mine[-1]["Step"], mine[-1]["CPU"]
+    upto = steps <= after[0]["Step"][0]
+    if not upto.any():
+        return None
+    ranks = _ranks(run_dir / _log_of(script))
+    return float(wall[upto][-1]) * ranks if ranks else None
+
+
+def _ranks(log: Path) -> int | None:
+    """MPI ranks of a LAMMPS log, from its processor grid line ("1 by 2 by 1 MPI processor grid")."""
+    m = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", log.read_text(errors="replace"))
+    return int(m.group(1)) * int(m.group(2)) * int(m.group(3)) if m else None
 
 
 def finished_marker(run_dir: Path, script: str = "in.lammps") -> Path:
@@ -106,11 +195,11 @@ def _simulated_fraction(log: Path, max_time_s: float) -> float:
 
 def analyze(run_dir: Path) -> dict:
     """Crater, rebound and tumbling of a finished run; writes summary.json and plots."""
-    spec = RhomboidImpact(**{k: v for k, v in json.loads((run_dir / "scene.json").read_text()).items() if k != "kind"})
+    spec = load_spec(run_dir)
     dx = spec.spacing_m
     initial = read_dump(run_dir / "target_initial.dump")     # complete, or TornDump naming the file
     final = read_dump(run_dir / "target_final.dump")
-    traj = read_table(run_dir / "erodent.txt")
+    traj = _trajectory(run_dir)
     base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 3], dx)
     removed, _ = detached(final[:, 2:4], final[:, 8], np.isin(final[:, 0].astype(int), base_ids), dx)
     removed_count = int(removed.sum())
@@ -151,7 +240,7 @@ def analyze(run_dir: Path) -> dict:
         "crater_width_um": 1e6 * m["crater_width"],
         "slits_bridged": slits,
     }
-    energy = read_ave_time(run_dir / "energy.txt") if (run_dir / "energy.txt").is_file() else {}
+    energy = _energy_columns(run_dir)
     if energy:
         summary["energy_drift_percent"] = max_drift_percent(energy["v_etot"])
     summary.update(_removal_by_mechanism(run_dir, spec))
@@ -164,6 +253,30 @@ def analyze(run_dir: Path) -> dict:
     # last: a summary.json means the whole analysis is done (erosim run --resume relies on it)
     write_json_atomic(run_dir / "summary.json", summary)
     return summary
+
+
+def _trajectory(run_dir: Path) -> np.ndarray:
+    """The erodent's trajectory rows over every part of the run (erodent.txt, erodent.<k>.txt)."""
+    from ..analysis.erodents import read_trajectories, trajectory_files
+
+    files = trajectory_files(run_dir)
+    read_table(files[-1])                  # the last part complete (read_table names a torn file)
+    if len(files) == 1:
+        return read_table(files[0])
+    (rows,) = read_trajectories(files).values()
+    return rows
+
+
+def _energy_columns(run_dir: Path) -> dict[str, np.ndarray]:
+    """The raw energy.txt columns, joined over the parts of a resumed run; {} without one."""
+    from ..analysis.lammps_output import current_rows, run_parts
+
+    files = run_parts(run_dir, "energy")
+    tables = [read_ave_time(p, torn_end_ok=i + 1 < len(files)) for i, p in enumerate(files)]
+    if not tables:
+        return {}
+    keep = current_rows([t["v_t"] for t in tables])
+    return {name: np.concatenate([t[name][k] for t, k in zip(tables, keep)]) for name in tables[-1]}
 
 
 def _removal_by_mechanism(run_dir, spec):
