@@ -206,3 +206,18 @@ def test_a_resumed_part_needs_the_initial_energy_and_checkpoints_are_counted_in_
     with pytest.raises(ValueError, match="checkpoint_steps = -1 must be >= 0"):
         spec.template_values(checkpoint_steps=-1)
     assert spec.template_values()["CHECKPOINT"] == 1000 and spec.template_values(0)["CHECKPOINT"] == 0
+
+
+def test_the_checkpoint_interval_is_a_run_setting_of_the_scene(tmp_path):
+    import datafiles
+    from erosim.spec.scene import SceneError, parse_scene
+
+    text = datafiles.SQUARE_60UM.read_text()
+    scene = parse_scene(text + "\n" if "[run]" not in text else text)
+    assert scene.run.checkpoint_steps == 1000
+    none = scene.model_copy(update={"run": scene.run.model_copy(update={"checkpoint_steps": 0})})
+    single_impact.prepare(none.impact(), tmp_path, none.run.checkpoint_steps)
+    assert "variable CHECKPOINT index 0\n" in (tmp_path / "in.lammps").read_text()
+    bad = text.replace("[run]", "[run]\ncheckpoint_steps = -5") if "[run]" in text else text + "\n[run]\ncheckpoint_steps = -5\n"
+    with pytest.raises(SceneError, match="checkpoint_steps"):
+        parse_scene(bad)

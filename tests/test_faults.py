@@ -1,8 +1,9 @@
 """Faults injected into single-impact runs: SIGKILL of LAMMPS at a random point, a torn final
 dump (a kill while LAMMPS writes it), SIGKILL of the analysis at random points, and a full disk.
 After each, `erosim run --resume` ends with the summary of the uninterrupted run: every number
-identical (serial LAMMPS and the analysis are deterministic, so the tolerance is zero); the
-analysis never measures a torn dump."""
+identical where it runs LAMMPS again from the start (serial LAMMPS and the analysis are
+deterministic, so the tolerance is zero), the same impact to round-off where it continues from a
+checkpoint (tests/test_checkpoint.py); the analysis never measures a torn dump."""
 
 import json
 import os
@@ -29,7 +30,21 @@ RESULTS = ("summary.json", "results.h5", "profile.png", "target.png")
 
 
 def _numbers(summary):
-    return {k: v for k, v in summary.items() if k != "wall_seconds"}
+    return {k: v for k, v in summary.items() if k not in ("wall_seconds", "cpu_seconds")}
+
+
+def _same_impact(text, resumed, summary):
+    """The resumed run is the uninterrupted one: identical when it ran again from the start; when
+    it went on from a checkpoint, the same to round-off (a restart re-neighbours, so sums run in
+    another order): depth within a hundredth of a spacing, rebound within 0.1 %, the same tumbling
+    and mechanism (discrete profile measures such as the crater width may move by a cell)."""
+    if "ran again from the start" in text:
+        assert _numbers(resumed) == _numbers(summary)
+        return
+    assert "continued from checkpoint." in text
+    assert abs(resumed["depth_um"] - summary["depth_um"]) < 0.01 * summary["spacing_um"]
+    assert resumed["rebound_speed_mps"] == pytest.approx(summary["rebound_speed_mps"], rel=1e-3)
+    assert (resumed["tumbling"], resumed["mechanism"]) == (summary["tumbling"], summary["mechanism"])
 
 
 def _copy(run_dir, dest, drop=()):
@@ -105,8 +120,9 @@ def test_lammps_killed_inside_the_final_dump_write_then_resume(square_run, tmp_p
     assert cli(["analyze", str(work)]) == 2
     assert "target_final.dump" in capsys.readouterr().err
     text, resumed = _resume(work, capsys)
-    assert "did not finish" in text
-    assert _numbers(resumed) == _numbers(summary)
+    # killed after the run's last step: it goes on from the last checkpoint
+    assert "did not finish; continued from checkpoint." in text
+    _same_impact(text, resumed, summary)
 
 
 def test_lammps_killed_at_a_random_point_then_resume(square_run, tmp_path, capsys):
@@ -125,7 +141,7 @@ def test_lammps_killed_at_a_random_point_then_resume(square_run, tmp_path, capsy
     assert [e["status"] for e in read_index(out)] == ["created"]
     text, resumed = _resume(killed, capsys)
     assert "did not finish" in text
-    assert _numbers(resumed) == _numbers(summary)
+    _same_impact(text, resumed, summary)
     assert [e["status"] for e in read_index(out)] == ["created", "finished"]
 
 

@@ -26,7 +26,7 @@ def _run(scene, out, nprocs=1):
 
 
 def _numbers(summary):
-    return {k: v for k, v in summary.items() if k != "wall_seconds"}
+    return {k: v for k, v in summary.items() if k not in ("wall_seconds", "cpu_seconds")}
 
 
 def test_same_scene_twice_gives_identical_results(square_run, tmp_path):

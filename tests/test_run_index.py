@@ -43,8 +43,8 @@ def test_three_runs_at_once_into_one_root(tmp_path):
     assert len(dirs) == 3
     summaries = [json.loads((d / "summary.json").read_text()) for d in dirs]
     for s in summaries[1:]:                        # no run wrote into another's directory
-        assert {k: v for k, v in s.items() if k != "wall_seconds"} == \
-            {k: v for k, v in summaries[0].items() if k != "wall_seconds"}
+        assert {k: v for k, v in s.items() if k not in ("wall_seconds", "cpu_seconds")} == \
+            {k: v for k, v in summaries[0].items() if k not in ("wall_seconds", "cpu_seconds")}
     status = latest_status(out)
     assert sorted(status) == [d.name for d in dirs]
     assert {e["status"] for e in status.values()} == {"finished"}

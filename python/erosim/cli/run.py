@@ -64,7 +64,7 @@ def main(args) -> int:
     run_dir = new_scene_run_dir(args.out, args.scene, scene)
     print(f"erosim run: {scene.scene.name} -> {run_dir} ({nprocs} rank(s))")
     with _failure_recorded(run_dir):
-        single_impact.prepare(spec, run_dir)
+        single_impact.prepare(spec, run_dir, scene.run.checkpoint_steps)
         wall = single_impact.run(run_dir, nprocs=nprocs, progress=not args.no_progress, max_time_s=spec.expected_duration_s())
         summary = _analyze_single(run_dir, wall)
     print(f"crater depth {summary['depth_um']:.1f} um, lip {summary['lip_um']:.1f} um, "

@@ -38,7 +38,7 @@ def main(args) -> int:
         print(job_script(JobRequest(**{**req.__dict__, "workdir": str(Path(args.out).resolve() / "RUN_DIR")})), end="")
         return 0
     run_dir = new_scene_run_dir(args.out, args.scene, scene)
-    single_impact.prepare(scene.impact(), run_dir)
+    single_impact.prepare(scene.impact(), run_dir, scene.run.checkpoint_steps)
     req = JobRequest(**{**req.__dict__, "workdir": str(run_dir.resolve())})
     script = write_text_atomic(run_dir / "job.sh", job_script(req))
     argv = submit_argv(req, str(script))

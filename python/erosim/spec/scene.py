@@ -121,6 +121,9 @@ class Run(_Section):
     clump_check: float = Field(0.0, ge=0.0, lt=1.0, description="> 0: stop on tensile clumping (x spacing)")
     dump_every: int = Field(2000, ge=1, le=10**9)
     nprocs: int = Field(1, ge=1, le=4096)
+    checkpoint_steps: int = Field(1000, ge=0, le=10**9,
+                                  description="single impacts: steps between checkpoints, from which "
+                                              "erosim run --resume goes on; 0: none")
 
 
 class Scene(_Section):

@@ -81,7 +81,7 @@ def _run_member(ensemble_dir: str, entry: dict) -> dict:
     else:
         scene = Scene(**entry["scene"])
         write_json_atomic(run_dir / "scene.resolved.json", entry["scene"])
-        single_impact.prepare(scene.impact(), run_dir)
+        single_impact.prepare(scene.impact(), run_dir, scene.run.checkpoint_steps)
         wall = single_impact.run(run_dir, nprocs=1, progress=False)
     summary = single_impact.analyze(run_dir)
     summary["wall_seconds"] = wall
@@ -103,7 +103,8 @@ def create(out: str | Path, base: dict, vary: list[tuple[str, list]], members: l
         d = ensemble_dir / f"member-{m['member']:04d}"
         d.mkdir()
         write_json_atomic(d / "scene.resolved.json", m["scene"])
-        single_impact.prepare(Scene(**m["scene"]).impact(), d)
+        member = Scene(**m["scene"])
+        single_impact.prepare(member.impact(), d, member.run.checkpoint_steps)
     return ensemble_dir
 
 
