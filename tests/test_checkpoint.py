@@ -17,6 +17,7 @@ from erosim.launch.local import build_argv
 from erosim.spec.rhomboid import impact_for_case
 from erosim.workflow import checkpoint, single_impact
 from erosim.workflow.checkpoint import MAGIC, is_complete_restart, latest_checkpoint
+from erosim.workflow.rundir import versions
 
 DX = 80e-6
 
@@ -115,6 +116,17 @@ def test_another_plugin_runs_the_impact_again_from_the_start(tmp_path):
     assert not (cut / "energy.1.txt").exists() and not (cut / "in.resume_1.lammps").exists()
     assert single_impact.lammps_finished(cut) == cut / "lammps.finished.json"
     assert json.loads((cut / "versions.json").read_text())["plugin_sha256"] == recorded["plugin_sha256"]
+
+
+def test_a_changed_template_runs_the_impact_again_from_the_start(tmp_path):
+    """The parts of one run must run one input: where the template renders another in.lammps
+    than the run started with, the checkpoint is not continued."""
+    cut = _killed(tmp_path / "cut", _spec(), after="checkpoint.a.restart")
+    script = cut / "in.lammps"
+    script.write_text(script.read_text().replace("thermo 500", "thermo 250"))
+    assert "renders another in.lammps now" in single_impact.continuation_refused(cut, _spec(), versions())
+    wall, how = single_impact.resume(cut)
+    assert how.startswith("ran again from the start (its checkpoint cannot be continued: rhomboid_2d.lmp.j2 renders")
 
 
 def test_erosim_run_resume_continues_a_single_impact(tmp_path, capsys):

@@ -166,7 +166,7 @@ def continuable_run_dir(row: dict | None, spec: RhomboidImpact) -> Path | None:
         same_scene = single_impact.load_spec(run_dir) == spec
     except (OSError, ValueError):
         return None
-    if not same_scene or checkpoint.version_change(run_dir, versions()) is not None:
+    if not same_scene or single_impact.continuation_refused(run_dir, spec, versions()) is not None:
         return None
     if single_impact.lammps_finished(run_dir) is not None or checkpoint.latest_checkpoint(run_dir) is not None:
         return run_dir

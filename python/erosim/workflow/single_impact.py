@@ -14,14 +14,14 @@ import numpy as np
 
 from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import max_drift_percent
-from ..analysis.lammps_output import read_ave_time
+from ..analysis.lammps_output import current_rows, read_ave_time, read_thermo, run_parts
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
 from ..analysis.surface import bridge_slits, crater_metrics_2d, far_field_level, surface_profile
 from ..analysis.tumbling import tumbling
 from ..atomic import atomic_path
-from ..inputs.render import render_to
+from ..inputs.render import render, render_to
 from ..launch.local import build_argv, child_environment, failure_message
 from ..spec.rhomboid import CHECKPOINT_STEPS, RhomboidImpact
 from . import checkpoint
@@ -44,7 +44,7 @@ def load_spec(run_dir: Path) -> RhomboidImpact:
 def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float | None = None,
         script: str = "in.lammps") -> float:
     """Run a script of run_dir (stdout to lammps.out); returns the wall time in seconds."""
-    log = "log.lammps" if script == "in.lammps" else f"log.{Path(script).stem}.lammps"
+    log = _log_of(script)
     argv = build_argv(script, nprocs=nprocs, log_file=log, screen=True)
     finished_marker(run_dir, script).unlink(missing_ok=True)     # a rerun is not finished until it ends
     start = time.perf_counter()
@@ -79,13 +79,13 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
 def resume(run_dir: Path, nprocs: int = 1, progress: bool = False) -> tuple[float, str]:
     """Continue a single impact whose LAMMPS run did not finish: from its newest complete
     checkpoint as the next part (in.resume_<k>.lammps), or from the start where it has none or
-    the plugin or LAMMPS changed since it started.  Returns the wall time of this launch and a
+    may not be continued (continuation_refused).  Returns the wall time of this launch and a
     sentence saying which it did."""
     run_dir = Path(run_dir)
     spec = load_spec(run_dir)
     latest = checkpoint.latest_checkpoint(run_dir)
     current = versions()
-    change = checkpoint.version_change(run_dir, current) if latest is not None else None
+    change = continuation_refused(run_dir, spec, current) if latest is not None else None
     if latest is None or change is not None:
         why = "it has no complete checkpoint" if latest is None else f"its checkpoint cannot be continued: {change}"
         checkpoint.discard_resumed_parts(run_dir)
@@ -103,6 +103,19 @@ def resume(run_dir: Path, nprocs: int = 1, progress: bool = False) -> tuple[floa
     write_json_atomic(run_dir / f"versions.resume_{k}.json", current)
     wall = run(run_dir, nprocs=nprocs, progress=progress, max_time_s=spec.expected_duration_s(), script=script)
     return wall, f"continued from {latest.name} as part {k} ({script})"
+
+
+def continuation_refused(run_dir: Path, spec: RhomboidImpact, current: dict) -> str | None:
+    """Why a later part may not continue this run's checkpoint with the software of `current`
+    (versions()): the plugin or LAMMPS changed, or the template now renders another in.lammps
+    (the parts would run different inputs); None when it may."""
+    change = checkpoint.version_change(run_dir, current)
+    if change is not None:
+        return change
+    steps = checkpoint.checkpoint_steps(run_dir)
+    if render(spec.template_name(), spec.template_values(steps)) != (Path(run_dir) / "in.lammps").read_text():
+        return f"{spec.template_name()} renders another in.lammps now than when the run started"
+    return None
 
 
 def lammps_finished(run_dir: Path) -> Path | None:
@@ -146,14 +159,13 @@ def cpu_seconds(run_dir: Path, script: str = "in.lammps") -> float | None:
 
 
 def _log_of(script: str) -> str:
+    """The log run() gives LAMMPS for a script of the run directory."""
     return "log.lammps" if script == "in.lammps" else f"log.{Path(script).stem}.lammps"
 
 
 def _killed_part_cpu(run_dir: Path, script: str, next_script: str) -> float | None:
     """Wall time x ranks of a killed part up to the first step of the part that continued it
     (the work after that was recomputed), from the thermo 'cpu' column of the two logs."""
-    from ..analysis.lammps_output import read_thermo
-
     mine, after = read_thermo(run_dir / _log_of(script)), read_thermo(run_dir / _log_of(next_script))
     if not mine or not after or "CPU" not in mine[-1] or not len(after[0].get("Step", [])):
         return None
@@ -269,8 +281,6 @@ def _trajectory(run_dir: Path) -> np.ndarray:
 
 def _energy_columns(run_dir: Path) -> dict[str, np.ndarray]:
     """The raw energy.txt columns, joined over the parts of a resumed run; {} without one."""
-    from ..analysis.lammps_output import current_rows, run_parts
-
     files = run_parts(run_dir, "energy")
     tables = [read_ave_time(p, torn_end_ok=i + 1 < len(files)) for i, p in enumerate(files)]
     if not tables:
