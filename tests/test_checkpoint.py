@@ -233,3 +233,33 @@ def test_the_checkpoint_interval_is_a_run_setting_of_the_scene(tmp_path):
     bad = text.replace("[run]", "[run]\ncheckpoint_steps = -5") if "[run]" in text else text + "\n[run]\ncheckpoint_steps = -5\n"
     with pytest.raises(SceneError, match="checkpoint_steps"):
         parse_scene(bad)
+
+
+def test_a_job_submitted_again_goes_on_from_the_checkpoint(tmp_path, uninterrupted):
+    """The job script of erosim submit, run (by bash, as a PBS job on one rank) in a run
+    directory killed at its time limit: it continues the newest checkpoint with the scheduler's
+    launcher, removes the checkpoints and analyses; run once more, it does nothing."""
+    from erosim.launch.local import venv_bin
+    from erosim.launch.schedulers import JobRequest, job_script
+
+    cut = _killed(tmp_path / "cut", _spec())
+    job = cut / "job.sh"
+    job.write_text(job_script(JobRequest(name="again", workdir=str(cut), scheduler="pbs", lmp=venv_bin("lmp"),
+                                         mpiexec=venv_bin("mpiexec"), erosim=venv_bin("erosim"))))
+    done = subprocess.run(["bash", str(job)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "continued from checkpoint." in done.stderr and (cut / "log.in.resume_1.lammps").is_file()
+    assert not list(cut.glob("checkpoint.*.restart"))
+    summary = json.loads((cut / "summary.json").read_text())
+    assert abs(summary["depth_um"] - uninterrupted[1]["depth_um"]) < 0.01 * 1e6 * DX
+    stamp = (cut / "summary.json").stat().st_mtime_ns
+    assert subprocess.run(["bash", str(job)], timeout=60).returncode == 0
+    assert (cut / "summary.json").stat().st_mtime_ns == stamp and not (cut / "in.resume_2.lammps").exists()
+
+
+def test_script_only_is_for_single_impacts(tmp_path, capsys):
+    assert cli(["run", "--resume", str(tmp_path), "--script-only"]) != 0
+    assert "--script-only: " + str(tmp_path) + " is no erosim run directory" in capsys.readouterr().err
+    (tmp_path / "scene.json").write_text('{"kind": "sequence_2d"}')
+    assert cli(["run", "--resume", str(tmp_path), "--script-only"]) != 0
+    assert "is a sequence_2d run; only single impacts" in capsys.readouterr().err

@@ -22,9 +22,16 @@ def add_parser(sub):
     p.add_argument("--np", type=int, default=None, help="MPI ranks (default: the scene's run.nprocs)")
     p.add_argument("--out", default="runs", help="directory that receives the run directory")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--script-only", action="store_true",
+                   help="with --resume, for a single impact: render the input that continues it (from its newest "
+                        "checkpoint, else from the start), print its name and run nothing (job scripts use this)")
 
 
 def main(args) -> int:
+    if getattr(args, "script_only", False):
+        if not args.resume:
+            raise ValueError("--script-only: give --resume DIR, the single impact to continue")
+        return print_resume_script(Path(args.resume))
     if args.resume:
         return resume(Path(args.resume), args.np or 1, not args.no_progress)
     if not args.scene:
@@ -148,6 +155,22 @@ def _finish_sample(run_dir: Path, workers: int, progress: bool) -> int:
           f"{mean if mean is None else round(mean, 1)} um^3, forward tumbling "
           f"{stats['fraction_tumbling_forward']}; {run_dir / 'statistics.json'}")
     return 1 if failed else 0
+
+
+def print_resume_script(run_dir: Path) -> int:
+    """--resume DIR --script-only: the input that continues a single impact, on stdout (the
+    sentence saying which on stderr), nothing run."""
+    import json
+
+    scene = run_dir / "scene.json"
+    kind = json.loads(scene.read_text()).get("kind") if scene.is_file() else None
+    if kind != "rhomboid_2d":
+        raise ValueError(f"--script-only: {run_dir} is {'no erosim run directory' if kind is None else f'a {kind} run'}; "
+                         "only single impacts (rhomboid_2d) continue from checkpoints this way")
+    script, how = single_impact.prepare_resume(run_dir)
+    print(f"erosim run --resume --script-only: {run_dir}: {how}", file=sys.stderr)
+    print(script)
+    return 0
 
 
 def resume(run_dir: Path, nprocs: int, progress: bool) -> int:

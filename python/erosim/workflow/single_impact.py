@@ -77,10 +77,20 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
 
 
 def resume(run_dir: Path, nprocs: int = 1, progress: bool = False) -> tuple[float, str]:
-    """Continue a single impact whose LAMMPS run did not finish: from its newest complete
-    checkpoint as the next part (in.resume_<k>.lammps), or from the start where it has none or
-    may not be continued (continuation_refused).  Returns the wall time of this launch and a
-    sentence saying which it did."""
+    """Continue a single impact whose LAMMPS run did not finish (prepare_resume) and run it.
+    Returns the wall time of this launch and a sentence saying what it did."""
+    script, how = prepare_resume(run_dir)
+    wall = run(Path(run_dir), nprocs=nprocs, progress=progress, max_time_s=load_spec(run_dir).expected_duration_s(),
+               script=script)
+    return wall, how
+
+
+def prepare_resume(run_dir: Path) -> tuple[str, str]:
+    """The script that continues a single impact whose LAMMPS run did not finish, rendered but
+    not run (a job script launches it with the scheduler's own launcher): the next part
+    in.resume_<k>.lammps from the newest complete checkpoint, or in.lammps from the start where
+    there is none or it may not be continued (continuation_refused; the old parts are removed).
+    Returns the script's name and a sentence saying which."""
     run_dir = Path(run_dir)
     spec = load_spec(run_dir)
     latest = checkpoint.latest_checkpoint(run_dir)
@@ -92,8 +102,7 @@ def resume(run_dir: Path, nprocs: int = 1, progress: bool = False) -> tuple[floa
         checkpoint.remove_checkpoints(run_dir)
         if change is not None:          # the new start runs with the current software
             write_json_atomic(run_dir / "versions.json", current)
-        wall = run(run_dir, nprocs=nprocs, progress=progress, max_time_s=spec.expected_duration_s())
-        return wall, f"ran again from the start ({why})"
+        return "in.lammps", f"ran again from the start ({why})"
     parts = checkpoint.resumed_parts(run_dir)
     k = (parts[-1] if parts else 0) + 1
     script = f"in.resume_{k}.lammps"
@@ -101,8 +110,7 @@ def resume(run_dir: Path, nprocs: int = 1, progress: bool = False) -> tuple[floa
                                   initial_energy=checkpoint.initial_total_energy(run_dir))
     render_to(spec.template_name(), values, run_dir / script)
     write_json_atomic(run_dir / f"versions.resume_{k}.json", current)
-    wall = run(run_dir, nprocs=nprocs, progress=progress, max_time_s=spec.expected_duration_s(), script=script)
-    return wall, f"continued from {latest.name} as part {k} ({script})"
+    return script, f"continued from {latest.name} as part {k} ({script})"
 
 
 def continuation_refused(run_dir: Path, spec: RhomboidImpact, current: dict) -> str | None:

@@ -13,7 +13,13 @@ cd /scratch/erosim/runs/rhomboid_row2
 
 export OMP_NUM_THREADS=1
 
-srun lmp -in in.lammps -log log.lammps -nocite > lammps.out 2>&1
+# submitted again (after its time limit), the job goes on from the run's newest checkpoint
+[ -e summary.json ] && exit 0
+SCRIPT=$(erosim run --resume . --script-only)
+LOG=log.lammps; [ "$SCRIPT" = in.lammps ] || LOG="log.${SCRIPT%.lammps}.lammps"
+srun lmp -in "$SCRIPT" -log "$LOG" -nocite >> lammps.out 2>&1
+# finished: nothing to continue from (each checkpoint holds the whole target)
+rm -f checkpoint.a.restart checkpoint.b.restart
 
 erosim analyze . || echo "erosim: analysis failed, outputs kept in $PWD" >&2
 
