@@ -135,3 +135,38 @@ def test_the_validation_report_compares_with_the_reference_on_the_rows_run(tmp_p
     text, _ = _validation_markdown(tmp_path, cases, report, "partial")
     assert "| crater depth (um) | 30.0 | 30.0 |" in text
     assert "Mechanism right in 2 of 2 rows (1 not run or failed: the means are over the rows run)." in text
+
+
+def _rung(spacing, depths, eps=0.3):
+    """A 2D SPH rung at `spacing` with the given depth per point (None: row not run)."""
+    rows = [_row(p, d, 40.0, "pile-up", "none", 10.0, MEAS[p]) for p, d in depths.items() if d is not None]
+    return {"settings": {**SPH["settings"], "spacing_um": spacing, "artificial_stress": eps}, "rows": rows}
+
+
+def test_rungs_that_differ_only_in_spacing_are_extrapolated(tmp_path, cases):
+    """Depths on f = 120 - 0.01 h^2 at 10, 20, 40 um (119, 116, 104): Richardson gives 120 at
+    order 2, an error of +20 % against the measured 100; a rung of another artificial stress
+    is no part of the ladder; a row two spacings ran has no estimate."""
+    from erosim.analysis.fidelity_table import row_convergence, spacing_ladders
+
+    rungs = [_rung(40.0, {1: 104.0, 6: 150.0}), _rung(60.0, {1: 90.0}, eps=0.0), _rung(20.0, {1: 116.0, 6: 160.0}),
+             _rung(10.0, {1: 119.0, 6: None})]
+    (ladder,) = spacing_ladders(rungs)
+    assert ladder == [3, 2, 0]                         # finest first; the 60 um rung has no artificial stress
+    c = row_convergence(rungs, ladder, 1, "depth_um")
+    assert c["values"] == [119.0, 116.0, 104.0]
+    assert c["richardson"]["order"] == pytest.approx(2.0, abs=1e-6)
+    assert c["richardson"]["extrapolated"] == pytest.approx(120.0, abs=1e-6)
+    assert row_convergence(rungs, ladder, 6, "depth_um") == {"values": [None, 160.0, 150.0], "richardson": None}
+    paths = []
+    for k, rep in enumerate(rungs):
+        path = tmp_path / f"r{k}.json"
+        path.write_text(json.dumps(rep))
+        paths.append(str(path))
+    out = tmp_path / "fidelity.md"
+    assert cli(["report", "fidelity", *paths, "--cases", str(cases), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "SPH 2D, artificial stress 0.3: 10 um, 20 um, 40 um." in text
+    assert "| 1 | crater depth | 119 | 116 | 104 | 120 (2.00) | 100 | 20 |" in text
+    assert "| 6 | crater depth | - | 160 | 150 | none | 200 | - |" in text
+    assert spacing_ladders([SPH, RP]) == []            # no ladder, no section

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .validation_report import QUANTITIES, fmt, mape, percent_error, reference_predictions
+from .convergence import richardson
+from .validation_report import MODEL_SETTINGS, QUANTITIES, fmt, mape, percent_error, reference_predictions
 
 SENSE_OF_MECHANISM = {"pile-up": "forward", "chip separation": "backward"}
 
@@ -56,6 +57,65 @@ def rung_summary(report: dict, reference: dict) -> dict:
             "tumbling_right": sum(got == want for got, want in judged), "tumbling_judged": len(judged),
             "cpu_s_total": float(np.sum(cpu)) if cpu else None,
             "cpu_s_median_row": float(np.median(cpu)) if cpu else None}
+
+
+def spacing_ladders(reports: list[dict]) -> list[list[int]]:
+    """The SPH reports that differ only in their spacing (same dimension, rate model, artificial
+    stress, ... : MODEL_SETTINGS), three spacings or more: indices into reports, finest first."""
+    groups: dict[tuple, dict[float, int]] = {}
+    for i, rep in enumerate(reports):
+        s = rep.get("settings", {})
+        if s.get("fidelity", "sph") != "sph" or s.get("spacing_um") is None:
+            continue
+        key = tuple(repr(s.get(k)) for k in MODEL_SETTINGS if k != "spacing_um")
+        groups.setdefault(key, {}).setdefault(float(s["spacing_um"]), i)     # the first report of a spacing
+    return [[by_h[h] for h in sorted(by_h)] for by_h in groups.values() if len(by_h) >= 3]
+
+
+def row_convergence(reports: list[dict], ladder: list[int], point: int, quantity: str) -> dict | None:
+    """One row's quantity over a spacing ladder: its values by spacing (None where a rung did not
+    run the row) and the Richardson estimate of the three finest spacings that ran it (None
+    where the convergence is not regular: erosim.analysis.convergence.richardson)."""
+    values = []
+    for i in ladder:
+        row = next((r for r in reports[i]["rows"] if r.get("point") == point and not r.get("error")), None)
+        values.append(None if row is None else row.get(quantity))
+    known = [(float(reports[i]["settings"]["spacing_um"]), v) for i, v in zip(ladder, values) if v is not None]
+    if not known:
+        return None
+    estimate = richardson(np.array([h for h, _ in known]), np.array([v for _, v in known])) if len(known) >= 3 else None
+    return {"values": values, "richardson": estimate}
+
+
+def _convergence_lines(reports: list[dict], points: list[int], by_point) -> list[str]:
+    """The section on spacing ladders: per row and quantity, the value at each spacing and the
+    Richardson estimate with its observed order and its error against the measurement."""
+    ladders = spacing_ladders(reports)
+    if not ladders:
+        return []
+    lines = ["## Convergence with spacing", "",
+             "Rungs that differ only in their spacing; the estimate is the Richardson extrapolation of the three "
+             "finest spacings that ran the row where their differences keep one sign and the observed order lies in "
+             "[0.25, 8] (`erosim.analysis.convergence.richardson`), else none.", ""]
+    for ladder in ladders:
+        spacings = [f"{reports[i]['settings']['spacing_um']:g} um" for i in ladder]
+        model = rung_label({**reports[ladder[0]].get("settings", {}), "spacing_um": None})
+        lines += [f"{model}: " + ", ".join(spacings) + ".", "",
+                  "| point | quantity | " + " | ".join(spacings) + " | estimate (order) | measured | estimate error % |",
+                  "| " + " | ".join(["---"] * (5 + len(ladder))) + " |"]
+        for p in points:
+            for q, label in QUANTITIES:
+                c = row_convergence(reports, ladder, p, q)
+                if c is None:
+                    continue
+                meas = _measured(by_point, p, f"measured_{q}")
+                est = c["richardson"]
+                cells = [str(p), label.split(" (")[0]] + [fmt(v) if v is not None else "-" for v in c["values"]]
+                cells += [f"{fmt(est['extrapolated'])} ({fmt(est['order'], 2)})" if est else "none", fmt(meas),
+                          fmt(percent_error(est["extrapolated"], meas), 0) if est else "-"]
+                lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
 
 
 def _measured(by_point: list[dict], point: int, key: str):
@@ -106,6 +166,7 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
                 cells.append("-" if v is None else f"{fmt(v)} ({fmt(percent_error(v, meas), 0)})")
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _convergence_lines(reports, points, by_point)
     lines += ["## Mechanism, tumbling and cost per row", "",
               "| point | measured mechanism | expected sense | " + " | ".join(labels) + " |",
               "| " + " | ".join(["---"] * (3 + len(labels))) + " |"]

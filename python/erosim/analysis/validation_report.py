@@ -10,6 +10,10 @@ from pathlib import Path
 import numpy as np
 
 QUANTITIES = (("depth_um", "crater depth (um)"), ("lip_um", "lip height (um)"))
+# the settings of a report that define the model its rows ran (a resumed report must share them;
+# reports that differ only in spacing_um form a spacing ladder)
+MODEL_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "rate_model", "artificial_stress",
+                  "thermal_softening", "damage", "friction", "target_materials", "materials_file")
 
 
 def reference_predictions(cases_csv: str | Path) -> dict[int, dict]:

@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..analysis.validation_report import mape, percent_error
+from ..analysis.validation_report import MODEL_SETTINGS, mape, percent_error
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
 from ..workflow import single_impact
 from ..workflow.rundir import new_run_dir, versions, write_json_atomic
@@ -297,8 +297,7 @@ ROW_KEYS = ("depth_um", "lip_um", "crater_area_um2", "crater_volume_mm3", "rebou
 
 # settings that must agree for a row of an earlier report to be kept (versions may differ: the
 # kept rows carry theirs)
-RESUME_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "rate_model", "artificial_stress",
-                   "thermal_softening", "damage", "friction", "target_materials", "materials_file")
+RESUME_SETTINGS = MODEL_SETTINGS
 
 
 def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict], materials: str | None = None,
