@@ -100,14 +100,15 @@ def planned_erodents(spec: SequenceImpacts, groups: int) -> int:
     return min(groups * spec.group_size, spec.n_erodents)
 
 
-def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts) -> list[int]:
+def cut_at_time_limit(run_dir: Path, spec: SequenceImpacts, ends: dict[int, GroupEnd] | None = None) -> list[int]:
     """The complete groups that ended at their time limit rather than when every erodent
     launched by then had left (under activation after_previous, the one still there then holds
-    back the next group)."""
+    back the next group); ends: group_ends(run_dir) where the caller has read it already."""
     # a group's line is written after its dump and restart
     if spec.activation != "after_previous":
         return []
-    return [g for g, end in sorted(group_ends(run_dir).items()) if short_of_members(end, planned_erodents(spec, g))]
+    ends = group_ends(run_dir) if ends is None else ends
+    return [g for g, end in sorted(ends.items()) if short_of_members(end, planned_erodents(spec, g))]
 
 
 @dataclass(frozen=True)
@@ -180,7 +181,7 @@ def dose_curve(run_dir: Path) -> dict:
     erodent_mass = s.erodent_density * 0.5 * s.long_diagonal_m * short * s.thickness_m
     particle_mass = s.material().density * dx * dx * s.thickness_m
     ends = group_ends(run_dir)
-    cut = cut_at_time_limit(run_dir, spec)
+    cut = cut_at_time_limit(run_dir, spec, ends)
     rows = []
     for g in range(1, completed_groups(run_dir) + 1):
         d = read_dump(run_dir / f"target_group_{g}.dump")
