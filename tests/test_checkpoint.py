@@ -138,7 +138,7 @@ def test_erosim_run_resume_continues_a_single_impact(tmp_path, capsys):
     assert summary["cpu_seconds"] > 0.0 and summary["depth_um"] > 0.0
 
 
-def test_validate_resume_continues_an_unfinished_row_in_its_directory(tmp_path, capfd):
+def test_validate_resume_continues_an_unfinished_row_in_its_directory(tmp_path, capfd, monkeypatch):
     """A validation killed while a row ran: --resume REPORT goes on with that row's run
     directory from its checkpoint instead of running the row again."""
     from erosim.cli.validate import _spec as validate_spec, read_cases
@@ -149,13 +149,22 @@ def test_validate_resume_continues_an_unfinished_row_in_its_directory(tmp_path, 
     case = read_cases(cases)[0]
     row_dir = _killed(tmp_path / "runs" / "point-001", validate_spec(case, 80.0), after="checkpoint.a.restart",
                       checkpoint_steps=100)
-    # the report as validate leaves it when killed: the row pending, naming its run directory
+    # the report as validate leaves it when killed before its first row finished: written as the
+    # rows start, the row pending and naming its run directory
     first = tmp_path / "first.json"
-    assert cli(["validate", "rhomboid", str(cases), "--spacing-um", "80", "--points", "none", "-o", str(first),
-                "--out", str(tmp_path / "unused")]) == 0
+
+    def killed_at_the_start(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    with monkeypatch.context() as m:
+        m.setattr("concurrent.futures.ProcessPoolExecutor", killed_at_the_start)
+        with pytest.raises(KeyboardInterrupt):
+            cli(["validate", "rhomboid", str(cases), "--spacing-um", "80", "-o", str(first),
+                 "--out", str(tmp_path / "killed")])
     report = json.loads(first.read_text())
-    report["rows"][0].update({"error": "not run: still running when this report was written",
-                              "run_dir": str(row_dir)})
+    assert report["rows"][0]["error"] == "not run: still running when this report was written"
+    assert report["rows"][0]["run_dir"].startswith(str(tmp_path / "killed"))
+    report["rows"][0]["run_dir"] = str(row_dir)        # the killed row of this test ran there
     first.write_text(json.dumps(report))
     out = tmp_path / "report.json"
     assert cli(["validate", "rhomboid", str(cases), "--spacing-um", "80", "--resume", str(first), "-o", str(out),

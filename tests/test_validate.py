@@ -281,13 +281,15 @@ def test_points_none_with_reanalyze_runs_nothing(tmp_path, monkeypatch):
 
 def _run_copying_the_report(run_dir, case, *args):
     """Stands in for a run; row 2's copies the report on disk (tmp/report.json, run_dir being
-    tmp/runs/<validation>/point-002) to tmp/mid_run.json once row 1's is in it."""
+    tmp/runs/<validation>/point-002) to tmp/mid_run.json once row 1's is in it (the report is
+    written before any row has finished too)."""
     import time
 
     tmp = Path(run_dir).parents[2]
     if int(case["point"]) == 2:
         for _ in range(200):
-            if (tmp / "report.json").is_file():
+            report = tmp / "report.json"
+            if report.is_file() and json.loads(report.read_text())["rows"][0]["depth_um"] is not None:
                 break
             time.sleep(0.05)
         (tmp / "mid_run.json").write_text((tmp / "report.json").read_text())

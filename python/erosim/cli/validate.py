@@ -264,6 +264,9 @@ def main(args) -> int:
             d = root / f"point-{int(case['point']):03d}"
             d.mkdir()
             dirs[int(case["point"])] = d
+        # a report before any row has finished: killed even then, it names each row's run
+        # directory, from which --resume REPORT goes on
+        write_json_atomic(args.output, assemble("not run: still running when this report was written"))
         with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
             futures = {pool.submit(_run_case, str(dirs[int(c["point"])]), c, args.spacing_um, args.np, args.dimension,
                                    args.slice_layers, args.rate_model, eps, int(c["point"]) in continued): c
