@@ -103,11 +103,14 @@ fidelity-rows: install
 	  -o docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json
 
 # the fine 2D rung: the eight rows at FINE_SPACING with the artificial stress that spacing needs
-# (docs/convergence_spacing.md); about 4-5 CPU hours at 20 um
+# (docs/convergence_spacing.md); about 4-5 CPU hours at 20 um, 8 times that at 10 um.  RESUME=
+# an earlier report of the rung: its finished rows are kept, a row killed mid-run goes on from
+# its checkpoint (FINE_SPACING=40 gives the 40 um rung with the same artificial stress)
 FINE_SPACING ?= 20
+RESUME ?=
 fidelity-rows-fine: install
 	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FINE_SPACING) \
-	  --artificial-stress 0.3 --workers $(JOBS) --out runs/validation \
+	  --artificial-stress 0.3 --workers $(JOBS) --out runs/validation $(if $(RESUME),--resume $(RESUME)) \
 	  -o docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json
 
 # docs/fidelity_table.md: every rung's errors, mechanisms, tumbling and cost on the validation
