@@ -169,4 +169,5 @@ def test_rungs_that_differ_only_in_spacing_are_extrapolated(tmp_path, cases):
     assert "SPH 2D, artificial stress 0.3: 10 um, 20 um, 40 um." in text
     assert "| 1 | crater depth | 119 | 116 | 104 | 120 (2.00) | 100 | 20 |" in text
     assert "| 6 | crater depth | - | 160 | 150 | none | 200 | - |" in text
+    assert "| 8 |" not in text.split("## Convergence with spacing")[1].split("## Mechanism")[0]   # no rung ran it
     assert spacing_ladders([SPH, RP]) == []            # no ladder, no section

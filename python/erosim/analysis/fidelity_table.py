@@ -106,8 +106,8 @@ def _convergence_lines(reports: list[dict], points: list[int], by_point) -> list
         for p in points:
             for q, label in QUANTITIES:
                 c = row_convergence(reports, ladder, p, q)
-                if c is None:
-                    continue
+                if c is None or sum(v is not None for v in c["values"]) < 2:
+                    continue                  # one spacing says nothing about convergence
                 meas = _measured(by_point, p, f"measured_{q}")
                 est = c["richardson"]
                 cells = [str(p), label.split(" (")[0]] + [fmt(v) if v is not None else "-" for v in c["values"]]
