@@ -272,3 +272,13 @@ def test_script_only_is_for_single_impacts(tmp_path, capsys):
     (tmp_path / "scene.json").write_text('{"kind": "sequence_2d"}')
     assert cli(["run", "--resume", str(tmp_path), "--script-only"]) != 0
     assert "is a sequence_2d run; only single impacts" in capsys.readouterr().err
+
+
+def test_a_resume_without_a_usable_initial_energy_is_refused_naming_the_file(tmp_path):
+    header = "# Time-averaged data for fix energy\n# TimeStep v_t v_etot\n"
+    for first in ("0 0 0", "0 0 nan"):
+        (tmp_path / "energy.txt").write_text(header + first + "\n50 1e-7 37.0\n")
+        with pytest.raises(RuntimeError, match="energy.txt holds no initial total energy"):
+            checkpoint.initial_total_energy(tmp_path)
+    (tmp_path / "energy.txt").write_text(header + "0 0 37.001371875\n")
+    assert checkpoint.initial_total_energy(tmp_path) == 37.001371875

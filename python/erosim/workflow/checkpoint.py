@@ -10,6 +10,7 @@ writes ``erodent.<k>.txt`` and ``energy.<k>.txt`` (see :func:`erosim.analysis.la
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -86,7 +87,7 @@ def initial_total_energy(run_dir: Path) -> float:
     the energy guard of every resumed part compares with."""
     path = Path(run_dir) / "energy.txt"
     total = read_ave_time(path).get("v_etot") if path.is_file() else None
-    if total is None or not len(total) or not total[0] != 0.0:
+    if total is None or not len(total) or not (math.isfinite(total[0]) and total[0] != 0.0):
         raise RuntimeError(f"{run_dir}: energy.txt holds no initial total energy, which the energy guard of a "
                            f"resumed part needs; run it again from the start")
     return float(total[0])
