@@ -247,7 +247,8 @@ def test_the_checkpoint_interval_is_a_run_setting_of_the_scene(tmp_path):
 def test_a_job_submitted_again_goes_on_from_the_checkpoint(tmp_path, uninterrupted):
     """The job script of erosim submit, run (by bash, as a PBS job on one rank) in a run
     directory killed at its time limit: it continues the newest checkpoint with the scheduler's
-    launcher, removes the checkpoints and analyses; run once more, it does nothing."""
+    launcher, removes the checkpoints, marks LAMMPS finished and analyses; run once more, it does
+    nothing, and killed in its analysis it only analyses when submitted again."""
     from erosim.launch.local import venv_bin
     from erosim.launch.schedulers import JobRequest, job_script
 
@@ -264,6 +265,15 @@ def test_a_job_submitted_again_goes_on_from_the_checkpoint(tmp_path, uninterrupt
     stamp = (cut / "summary.json").stat().st_mtime_ns
     assert subprocess.run(["bash", str(job)], timeout=60).returncode == 0
     assert (cut / "summary.json").stat().st_mtime_ns == stamp and not (cut / "in.resume_2.lammps").exists()
+    # killed in its analysis: the marker it wrote after LAMMPS tells erosim the run is complete,
+    # so the job submitted again only analyses
+    assert single_impact.lammps_finished(cut) == cut / "lammps.in.resume_1.finished.json"
+    (cut / "summary.json").unlink()
+    log = (cut / "log.in.resume_1.lammps").stat().st_mtime_ns
+    again = subprocess.run(["bash", str(job)], capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0 and "the LAMMPS run is complete" in again.stderr
+    assert (cut / "summary.json").is_file() and (cut / "log.in.resume_1.lammps").stat().st_mtime_ns == log
+    assert not (cut / "in.resume_2.lammps").exists()
 
 
 def test_script_only_is_for_single_impacts(tmp_path, capsys):

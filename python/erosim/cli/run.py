@@ -24,7 +24,8 @@ def add_parser(sub):
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--script-only", action="store_true",
                    help="with --resume, for a single impact: render the input that continues it (from its newest "
-                        "checkpoint, else from the start), print its name and run nothing (job scripts use this)")
+                        "checkpoint, else from the start), print its name ('finished' when LAMMPS has finished) "
+                        "and run nothing (job scripts use this)")
 
 
 def main(args) -> int:
@@ -159,7 +160,7 @@ def _finish_sample(run_dir: Path, workers: int, progress: bool) -> int:
 
 def print_resume_script(run_dir: Path) -> int:
     """--resume DIR --script-only: the input that continues a single impact, on stdout (the
-    sentence saying which on stderr), nothing run."""
+    sentence saying which on stderr), nothing run; "finished" where its LAMMPS run is complete."""
     import json
 
     scene = run_dir / "scene.json"
@@ -167,6 +168,10 @@ def print_resume_script(run_dir: Path) -> int:
     if kind != "rhomboid_2d":
         raise ValueError(f"--script-only: {run_dir} is {'no erosim run directory' if kind is None else f'a {kind} run'}; "
                          "only single impacts (rhomboid_2d) continue from checkpoints this way")
+    if single_impact.lammps_finished(run_dir) is not None:
+        print(f"erosim run --resume --script-only: {run_dir}: the LAMMPS run is complete", file=sys.stderr)
+        print("finished")
+        return 0
     script, how = single_impact.prepare_resume(run_dir)
     print(f"erosim run --resume --script-only: {run_dir}: {how}", file=sys.stderr)
     print(script)
