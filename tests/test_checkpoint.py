@@ -11,6 +11,7 @@ import time
 import numpy as np
 import pytest
 
+from erosim.analysis.energy import energy_columns
 from erosim.analysis.lammps_output import current_rows, numeric_rows, run_parts
 from erosim.cli import main as cli
 from erosim.launch.local import build_argv
@@ -78,9 +79,9 @@ def test_a_killed_impact_continues_from_its_newest_checkpoint(tmp_path, uninterr
     assert np.all(np.diff(traj[:, 0]) > 0) and traj[-1, 0] == traj_full[-1, 0]
     # and its clock goes on from the checkpoint's time (LAMMPS alone restarts it)
     assert np.all(np.diff(traj[:, 1]) > 0) and traj[-1, 1] == pytest.approx(traj_full[-1, 1], rel=1e-4)
-    energy = single_impact._energy_columns(cut)
+    energy = energy_columns(cut)
     assert np.all(np.diff(energy["v_t"]) > 0)
-    assert len(energy["v_t"]) == len(single_impact._energy_columns(full)["v_t"])
+    assert len(energy["v_t"]) == len(energy_columns(full)["v_t"])
     # the cost of both parts: the killed one up to the checkpoint the second started from
     assert 0.0 < single_impact.cpu_seconds(cut) < 10 * json.loads((full / "lammps.finished.json").read_text())[
         "cpu_seconds"]

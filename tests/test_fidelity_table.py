@@ -71,15 +71,20 @@ def test_labels_name_the_rung():
         "SPH 2D, 20 um, artificial stress 0.3"
 
 
-def test_the_command_writes_the_table_with_every_rung_and_the_reference_model(tmp_path, cases):
+def _fidelity_table(tmp_path, cases, reports):
+    """The text erosim report fidelity writes for these reports (saved as JSON files first)."""
     paths = []
-    for name, rep in (("rp", RP), ("sph", SPH)):
-        p = tmp_path / f"{name}.json"
-        p.write_text(json.dumps(rep))
-        paths.append(str(p))
+    for k, rep in enumerate(reports):
+        path = tmp_path / f"r{k}.json"
+        path.write_text(json.dumps(rep))
+        paths.append(str(path))
     out = tmp_path / "fidelity.md"
     assert cli(["report", "fidelity", *paths, "--cases", str(cases), "-o", str(out)]) == 0
-    text = out.read_text()
+    return out.read_text()
+
+
+def test_the_command_writes_the_table_with_every_rung_and_the_reference_model(tmp_path, cases):
+    text = _fidelity_table(tmp_path, cases, [RP, SPH])
     assert "| rigid-plastic 2D | 3 | 20.0 | - | 2 / 3 | 3 / 3 | 4.0 | 1.50 |" in text
     assert "| SPH 2D, 40 um | 3 | 28.3 | 35.0 | 3 / 3 | 2 / 3 | 450.0 | 100.00 |" in text
     # the reference model's depth errors: +10, +30, +50 % -> 30 %; lip -20, -50 % -> 35 %
@@ -158,14 +163,7 @@ def test_rungs_that_differ_only_in_spacing_are_extrapolated(tmp_path, cases):
     assert c["richardson"]["order"] == pytest.approx(2.0, abs=1e-6)
     assert c["richardson"]["extrapolated"] == pytest.approx(120.0, abs=1e-6)
     assert row_convergence(rungs, ladder, 6, "depth_um") == {"values": [None, 160.0, 150.0], "richardson": None}
-    paths = []
-    for k, rep in enumerate(rungs):
-        path = tmp_path / f"r{k}.json"
-        path.write_text(json.dumps(rep))
-        paths.append(str(path))
-    out = tmp_path / "fidelity.md"
-    assert cli(["report", "fidelity", *paths, "--cases", str(cases), "-o", str(out)]) == 0
-    text = out.read_text()
+    text = _fidelity_table(tmp_path, cases, rungs)
     assert "SPH 2D, artificial stress 0.3: 10 um, 20 um, 40 um." in text
     assert "| 1 | crater depth | 119 | 116 | 104 | 120 (2.00) | 100 | 20 |" in text
     assert "| 6 | crater depth | - | 160 | 150 | none | 200 | - |" in text

@@ -28,21 +28,28 @@ def energy_files(run_dir: str | Path) -> list[Path]:
     return run_parts(run_dir, "energy")
 
 
-def energy_histories(run_dir: str | Path) -> dict[str, np.ndarray]:
-    """Histories keyed by the names of :data:`NAMES` (J; per unit thickness in 2D); {} if none."""
-    tables = []
+def energy_columns(run_dir: str | Path, required=()) -> dict[str, np.ndarray]:
+    """The raw fix ave/time columns of energy.txt, joined over the parts of a resumed run (a
+    later part's rows superseding an earlier part's from its first time on); {} if none.
+    required: column names every part must have (ValueError naming the file otherwise)."""
     files = energy_files(run_dir)
+    tables = []
     for i, path in enumerate(files):
         cols = read_ave_time(path, torn_end_ok=i + 1 < len(files))
-        missing = [raw for raw in NAMES.values() if raw not in cols]
+        missing = [raw for raw in required if raw not in cols]
         if missing:
             raise ValueError(f"{path}: no energy column {', '.join(missing)}; has {', '.join(cols)}")
         tables.append(cols)
-    keep = current_rows([cols["v_t"] for cols in tables])
-    pieces = [{name: cols[raw][k] for name, raw in NAMES.items()} for cols, k in zip(tables, keep)]
-    if not pieces:
+    if not tables:
         return {}
-    return {name: np.concatenate([p[name] for p in pieces]) for name in NAMES}
+    keep = current_rows([cols["v_t"] for cols in tables])
+    return {name: np.concatenate([cols[name][k] for cols, k in zip(tables, keep)]) for name in tables[-1]}
+
+
+def energy_histories(run_dir: str | Path) -> dict[str, np.ndarray]:
+    """Histories keyed by the names of :data:`NAMES` (J; per unit thickness in 2D); {} if none."""
+    cols = energy_columns(run_dir, required=NAMES.values())
+    return {name: cols[raw] for name, raw in NAMES.items()} if cols else {}
 
 
 def max_drift_percent(total: np.ndarray) -> float:

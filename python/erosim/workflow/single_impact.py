@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.dumps import read_dump, read_table
-from ..analysis.energy import max_drift_percent
-from ..analysis.lammps_output import current_rows, read_ave_time, read_thermo, run_parts
+from ..analysis.energy import energy_columns, max_drift_percent
+from ..analysis.lammps_output import read_thermo
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
@@ -260,7 +260,7 @@ def analyze(run_dir: Path) -> dict:
         "crater_width_um": 1e6 * m["crater_width"],
         "slits_bridged": slits,
     }
-    energy = _energy_columns(run_dir)
+    energy = energy_columns(run_dir)
     if energy:
         summary["energy_drift_percent"] = max_drift_percent(energy["v_etot"])
     summary.update(_removal_by_mechanism(run_dir, spec))
@@ -280,21 +280,11 @@ def _trajectory(run_dir: Path) -> np.ndarray:
     from ..analysis.erodents import read_trajectories, trajectory_files
 
     files = trajectory_files(run_dir)
-    read_table(files[-1])                  # the last part complete (read_table names a torn file)
+    last = read_table(files[-1])           # the last part complete (read_table names a torn file)
     if len(files) == 1:
-        return read_table(files[0])
+        return last
     (rows,) = read_trajectories(files).values()
     return rows
-
-
-def _energy_columns(run_dir: Path) -> dict[str, np.ndarray]:
-    """The raw energy.txt columns, joined over the parts of a resumed run; {} without one."""
-    files = run_parts(run_dir, "energy")
-    tables = [read_ave_time(p, torn_end_ok=i + 1 < len(files)) for i, p in enumerate(files)]
-    if not tables:
-        return {}
-    keep = current_rows([t["v_t"] for t in tables])
-    return {name: np.concatenate([t[name][k] for t, k in zip(tables, keep)]) for name in tables[-1]}
 
 
 def _removal_by_mechanism(run_dir, spec):
