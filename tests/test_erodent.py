@@ -249,6 +249,46 @@ def test_an_oblique_frictional_collision_conserves_momentum_and_energy(lammps, t
     assert ke == pytest.approx(k1, rel=1e-9)
 
 
+def _stiff_pair(lammps, tmp_path, substeps):
+    """A 0.2 mm steel cube turned 45 deg about z and a 0.3 mm one turned 45 deg about x, 0.6 mm
+    apart, meet edge to edge at +-20 m/s with friction 0.3 at the automatic stiffness; per step:
+    points in contact, substeps planned, and the erodents' total energy (kinetic + penalty +
+    friction and damping work)."""
+    c, s = np.cos(np.radians(22.5)), np.sin(np.radians(22.5))
+    bodies = (f"body 1 density 7800 position 1e-4 4.3e-4 1.2e-3 velocity 20 0 0 quaternion {c} 0 0 {s} "
+              f"shape box {SMALL} {SMALL} {SMALL} end "
+              f"body 2 density 7800 position 7e-4 4e-4 1.2e-3 velocity -20 0 0 quaternion {c} {s} 0 0 "
+              f"shape box {LARGE} {LARGE} {LARGE} end")
+    ero = (f"fix ero all erodent {bodies} radius 5e-5 friction 0.3 erodent_substeps {substeps}\n"
+           "variable e equal f_ero[1]+f_ero[2]+f_ero[3]+f_ero[4]\n"
+           "fix log all ave/time 1 1 1 f_ero[9] f_ero[10] v_e file e.txt\n"
+           "run 1500\n")
+    result = lammps(_script(tmp_path, ero), check=False, subdir=f"substeps_{substeps}")
+    assert result.ok, result.error_message()
+    d = np.loadtxt(result.workdir / "e.txt")
+    return d[:, 1], d[:, 2], d[:, 3]
+
+
+def test_a_stiff_collision_of_two_cubes_is_substepped_and_conserves_energy(lammps, tmp_path):
+    """Edge to edge, the pair's contact lasts 16 steps on at most 5 points: its springs press on
+    the little mass of the cubes' edges, too stiff for the target's step.  On that step alone
+    (erodent_substeps 1) the energy swings by 0.65 % during the contact (more than 0.2 % is
+    asserted, so the case does need the substeps); with the automatic substeps (22, planned from
+    the moment the bounding spheres overlap, 1 before) it stays within 1e-5 (asserted: 1e-4,
+    the Verlet error of a contact advanced 0.1 rad a substep is about 0.1^2 / 8 of its peak
+    penalty energy)."""
+    for substeps, swing in (("1", None), ("auto", 1e-4)):
+        points, planned, energy = _stiff_pair(lammps, tmp_path, substeps)
+        contact = points > 0
+        assert 10 <= contact.sum() <= 30 and points.max() <= 8 and points[-1] == 0
+        deviation = np.abs(energy - energy[0]).max() / energy[0]
+        if swing is None:
+            assert planned.max() == 1 and deviation > 2e-3
+        else:
+            assert planned[0] == 1 and planned[contact].min() > 10
+            assert deviation < swing
+
+
 def test_erodents_pass_through_each_other_when_their_contact_is_off(lammps, tmp_path):
     bodies = (f"body 1 density 7800 position 2.9e-4 4e-4 1.2e-3 velocity 20 0 0 shape box {SMALL} {SMALL} {SMALL} end "
               f"body 2 density 7800 position 5.6e-4 4e-4 1.2e-3 velocity -20 0 0 shape box {LARGE} {LARGE} {LARGE} end")

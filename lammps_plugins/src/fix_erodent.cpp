@@ -12,7 +12,9 @@
    erodents plus target are conserved exactly.  Erodents touch each other through the same
    penalty law: surface points of one (vertices and edge points, r_c apart) inside another are
    pushed out along the nearest face of the one they entered, with equal and opposite forces
-   at the point (docs/fix_erodent.md).  The erodent state is replicated on every rank;
+   at the point; while two erodents may touch, their forces are advanced in substeps of the
+   step (an inner velocity Verlet, as in r-RESPA), enough for their stiffer contact
+   (docs/fix_erodent.md).  The erodent state is replicated on every rank;
    contact forces and torques with the target are summed over ranks, those between erodents
    are computed alike on every rank.
 ------------------------------------------------------------------------- */
@@ -24,6 +26,7 @@
 
 #include "geometry/body_contact.h"
 #include "geometry/contact_law.h"
+#include "geometry/pair_substeps.h"
 #include "guards/tunnel_depth.h"
 
 #include "atom.h"
@@ -46,18 +49,34 @@ using erosim::Quat;
 using erosim::Vec3;
 
 static constexpr int NCOLS = 20;
+static constexpr int MAX_SUBSTEPS = 1000;
+
+// the inverse of the least mass a surface point of erodents a and b (radii ra, rb) has against a
+// push, translation and rotation about the least principal moment (in 2D the unit thickness
+// makes the moments about in-plane axes large, so the least is the one about z)
+static double pair_inverse_mass(const erosim::ErodentBody &a, double ra, const erosim::ErodentBody &b, double rb)
+{
+  auto least = [](const erosim::ErodentBody &e) {
+    double out = 1e300;
+    for (double i : {e.principal.x, e.principal.y, e.principal.z})
+      if (i > 0.0) out = std::min(out, i);
+    return out;
+  };
+  return erosim::point_inverse_mass(a.mass, least(a), ra, b.mass, least(b), rb);
+}
 
 /* ---------------------------------------------------------------------- */
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), dtv(0.0), dtf(0.0), contact_energy(0.0),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), substeps_given(0),
+    substep_angle(0.1), substeps(1), substeps_used(1), pair_h(0.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
 {
   // integrates its own bodies, not atoms: no time_integrate flag (the target has its own fix)
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 9;
+  size_vector = 10;
   array_flag = 1;
   size_array_cols = NCOLS;
   global_freq = 1;
@@ -146,6 +165,23 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
       need(1, key);
       erodent_contact = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (key == "erodent_substeps") {
+      need(1, key);
+      if (strcmp(arg[iarg + 1], "auto") == 0) {
+        substeps_given = 0;
+      } else {
+        substeps_given = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+        if (substeps_given < 1 || substeps_given > MAX_SUBSTEPS)
+          error->all(FLERR, "fix erodent: erodent_substeps = {} must be in [1, {}] or auto", substeps_given,
+                     MAX_SUBSTEPS);
+      }
+      iarg += 2;
+    } else if (key == "substep_angle") {
+      need(1, key);
+      substep_angle = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(substep_angle > 0.0 && substep_angle <= 1.0))
+        error->all(FLERR, "fix erodent: substep_angle = {} must be in (0, 1] (radians a substep)", substep_angle);
+      iarg += 2;
     } else if (key == "trajectory") {
       need(2, key);
       traj_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -161,7 +197,8 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     } else {
       error->all(FLERR,
                  "fix erodent: unknown keyword '{}'; allowed: file, body, radius, stiffness, stiffness_factor, "
-                 "damping, friction, slip_velocity, tunnel_depth, leave_height, erodent_contact, trajectory, vtk",
+                 "damping, friction, slip_velocity, tunnel_depth, leave_height, erodent_contact, erodent_substeps, "
+                 "substep_angle, trajectory, vtk",
                  key);
     }
   }
@@ -510,14 +547,52 @@ void FixErodent::setup(int /*vflag*/)
 
 void FixErodent::initial_integrate(int /*vflag*/)
 {
+  const int m = substeps_used = substeps;
+  for (auto &d : dyn) d.substepped = d.substep_next;
   for (size_t e = 0; e < bodies.size(); ++e) {
     if (!dyn[e].active) continue;
     auto &b = bodies[e];
     const double dtfm = dtf / b.mass;
-    b.v = b.v + dtfm * dyn[e].force;
-    b.L = b.L + dtf * dyn[e].torque;
+    if (m > 1 && dyn[e].substepped) {    // the target's half kick; the pair's come in substeps
+      b.v = b.v + dtfm * dyn[e].force;
+      b.L = b.L + dtf * dyn[e].torque;
+      continue;
+    }
+    b.v = b.v + dtfm * (dyn[e].force + dyn[e].pair_force);
+    b.L = b.L + dtf * (dyn[e].torque + dyn[e].pair_torque);
     b.x = b.x + dtv * b.v;
     erosim::free_rotation(b.q, b.L, b.principal, dtv);
+  }
+  if (m == 1) return;
+  // r-RESPA: velocity Verlet of the pair forces in m substeps within the target's half kicks;
+  // the last substep's closing half kick comes with the target's in final_integrate
+  const double h = dtv / m, hf = dtf / m;
+  for (int s = 0; s < m; ++s) {
+    kick_pairs(hf);
+    for (size_t e = 0; e < bodies.size(); ++e) {
+      if (!dyn[e].active || !dyn[e].substepped) continue;
+      auto &b = bodies[e];
+      b.x = b.x + h * b.v;
+      erosim::free_rotation(b.q, b.L, b.principal, h);
+    }
+    if (s + 1 == m) break;
+    erodent_pair_forces(h, true);
+    kick_pairs(hf);
+    tally_erodent_work(h);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   half kick hf of the pair forces on the substepped erodents
+------------------------------------------------------------------------- */
+
+void FixErodent::kick_pairs(double hf)
+{
+  for (size_t e = 0; e < bodies.size(); ++e) {
+    if (!dyn[e].active || !dyn[e].substepped) continue;
+    auto &b = bodies[e];
+    b.v = b.v + (hf / b.mass) * dyn[e].pair_force;
+    b.L = b.L + hf * dyn[e].pair_torque;
   }
 }
 
@@ -533,32 +608,39 @@ void FixErodent::post_force(int /*vflag*/)
 
 void FixErodent::final_integrate()
 {
+  const int m = substeps_used;
   for (size_t e = 0; e < bodies.size(); ++e) {
     if (!dyn[e].active) continue;
     auto &b = bodies[e];
-    b.v = b.v + (dtf / b.mass) * dyn[e].force;
-    b.L = b.L + dtf * dyn[e].torque;
+    if (m > 1 && dyn[e].substepped) {
+      b.v = b.v + (dtf / b.mass) * dyn[e].force + (dtf / m / b.mass) * dyn[e].pair_force;
+      b.L = b.L + dtf * dyn[e].torque + (dtf / m) * dyn[e].pair_torque;
+    } else {
+      b.v = b.v + (dtf / b.mass) * (dyn[e].force + dyn[e].pair_force);
+      b.L = b.L + dtf * (dyn[e].torque + dyn[e].pair_torque);
+    }
   }
-  tally_erodent_work();
+  // the forces of this evaluation close this step's last substep and open the next step's first
+  tally_erodent_work(0.5 * (dtv / m + pair_h));
 }
 
 /* ----------------------------------------------------------------------
-   work of the friction and damping forces between erodents over this step, with the
-   velocities at its end: the forces were computed from the half-step velocities, which lead
-   the end-of-step ones by half a kick, and a tally with those overstates the loss (by 1-6 % of
-   the energy in a strongly damped collision of 30-90 steps); the step's own velocities keep it
-   to the integrator's order
+   work of the friction and damping forces between erodents over the time `weight` they act
+   for, with the velocities at the end of the (sub)step: the forces were computed from the
+   half-step velocities, which lead the end-of-step ones by half a kick, and a tally with those
+   overstates the loss (by 1-6 % of the energy in a strongly damped collision of 30-90 steps);
+   the step's own velocities keep it to the integrator's order
 ------------------------------------------------------------------------- */
 
-void FixErodent::tally_erodent_work()
+void FixErodent::tally_erodent_work(double weight)
 {
   for (const auto &w : body_work) {
     const auto &A = bodies[w.a];
     const auto &B = bodies[w.b];
     const Vec3 va = A.v + erosim::cross(erosim::angular_velocity(A.q, A.L, A.principal), w.p - A.x);
     const Vec3 vb = B.v + erosim::cross(erosim::angular_velocity(B.q, B.L, B.principal), w.p - B.x);
-    friction_work -= update->dt * erosim::dot(w.friction, va - vb);
-    damping_work -= update->dt * erosim::dot(w.damping, va - vb);
+    friction_work -= weight * erosim::dot(w.friction, va - vb);
+    damping_work -= weight * erosim::dot(w.damping, va - vb);
   }
   body_work.clear();
 }
@@ -604,7 +686,8 @@ void FixErodent::compute_contacts()
   in_reach = static_cast<int>(active.size());
   contact_energy = 0.0;
   if (active.empty()) {
-    add_erodent_contacts();
+    substeps = plan_substeps();
+    contact_energy += erodent_pair_forces(update->dt / substeps, false);
     return;
   }
 
@@ -741,31 +824,75 @@ void FixErodent::compute_contacts()
   contact_energy = total[n - 3];
   friction_work += total[n - 2];
   damping_work += total[n - 1];
-  add_erodent_contacts();
+  substeps = plan_substeps();
+  contact_energy += erodent_pair_forces(update->dt / substeps, false);
 }
 
 /* ----------------------------------------------------------------------
-   penalty contact between active erodents, added to their forces and torques after the target
-   contact was summed over ranks: every rank holds the same erodent state, so each computes the
-   same forces and nothing is reduced.  A surface point of one erodent inside another, depth
-   delta along the outward normal n of the face it is nearest to, gets the target contact's
-   law with the pair's reduced mass; the damping of a pair is shared among its points so that
-   the pair as a whole has the given fraction of critical damping, whatever the number of
-   points in contact
+   substeps of the pair forces for the coming step, and which erodents take them: those of the
+   pairs that may touch within two steps (their surface spheres closing at their relative speed
+   plus their spins at their radii); enough that the stiffest such pair, all its surface points
+   on their springs against its least point mass, turns at most substep_angle a substep
+   (erodent_substeps N: N for every close pair); 1 when no pair is close
 ------------------------------------------------------------------------- */
 
-void FixErodent::add_erodent_contacts()
+int FixErodent::plan_substeps()
 {
+  for (auto &d : dyn) d.substep_next = 0;
+  if (!erodent_contact) return 1;
+  int m = 1;
+  const int nbody = static_cast<int>(bodies.size());
+  for (int a = 0; a < nbody; ++a) {
+    if (!dyn[a].active) continue;
+    const auto &A = bodies[a];
+    const Vec3 wa = erosim::angular_velocity(A.q, A.L, A.principal);
+    for (int b = a + 1; b < nbody; ++b) {
+      if (!dyn[b].active) continue;
+      const auto &B = bodies[b];
+      const Vec3 wb = erosim::angular_velocity(B.q, B.L, B.principal);
+      const double ra = sample_radius[a], rb = sample_radius[b];
+      const double speed = erosim::norm(A.v - B.v) + erosim::norm(wa) * ra + erosim::norm(wb) * rb;
+      if (!erosim::may_touch_within(erosim::norm(A.x - B.x), ra, rb, speed, 2.0 * update->dt)) continue;
+      dyn[a].substep_next = dyn[b].substep_next = 1;
+      if (substeps_given) {
+        m = substeps_given;
+        continue;
+      }
+      const double inv_mass = pair_inverse_mass(A, ra, B, rb);
+      const int points = static_cast<int>(samples[a].size() + samples[b].size());
+      m = std::max(m, erosim::pair_substeps(stiffness * force->ftm2v * inv_mass, points, update->dt, substep_angle,
+                                            MAX_SUBSTEPS));
+    }
+  }
+  return m;
+}
+
+/* ----------------------------------------------------------------------
+   penalty contact between active erodents, kept apart from the target's forces (the pair's are
+   advanced in substeps, h long): every rank holds the same erodent state, so each computes the
+   same forces and nothing is reduced.  A surface point of one erodent inside another, depth
+   delta along the outward normal n of the face it is nearest to, gets the target contact's
+   law; the damping of a pair is shared among its points so that the pair as a whole has the
+   given fraction of critical damping, whatever the number of points in contact, and so is
+   the friction's sticking limit (each point's share of the pair's least point mass).  inner:
+   a substep's evaluation, of the substepped erodents only.  Returns the penalty energy.
+------------------------------------------------------------------------- */
+
+double FixErodent::erodent_pair_forces(double h, bool inner)
+{
+  for (auto &d : dyn) d.pair_force = d.pair_torque = Vec3();
   body_points = 0;
   body_work.clear();
-  if (!erodent_contact) return;
+  pair_h = h;
+  if (!erodent_contact) return 0.0;
   const bool two_d = domain->dimension == 2;
   std::vector<int> moving;
   for (int e = 0; e < static_cast<int>(bodies.size()); ++e)
-    if (dyn[e].active) moving.push_back(e);
-  if (moving.size() < 2) return;
+    if (dyn[e].active && (!inner || dyn[e].substepped)) moving.push_back(e);
+  if (moving.size() < 2) return 0.0;
   const double k = stiffness;
-  const double dt = update->setupflag ? 0.0 : update->dt;
+  const bool tally = !update->setupflag;
+  double energy = 0.0;
   std::vector<ErodentHit> hits;
   for (size_t i = 0; i < moving.size(); ++i)
     for (size_t j = i + 1; j < moving.size(); ++j) {
@@ -776,35 +903,35 @@ void FixErodent::add_erodent_contacts()
       if (hits.empty()) continue;
       const double m_red = A.mass * B.mass / (A.mass + B.mass);
       const double c_point = 2.0 * damping_ratio * std::sqrt(k * m_red / static_cast<double>(hits.size()));
+      const double m_point = 1.0 / (pair_inverse_mass(A, sample_radius[ea], B, sample_radius[eb]) * hits.size());
       const Vec3 wa = erosim::angular_velocity(A.q, A.L, A.principal);
       const Vec3 wb = erosim::angular_velocity(B.q, B.L, B.principal);
       double deepest = 0.0;
-      for (const auto &h : hits) {
-        deepest = std::max(deepest, h.depth);
+      for (const auto &hit : hits) {
+        deepest = std::max(deepest, hit.depth);
         // velocity of the sampling erodent's point relative to the other's at the same place
-        const Vec3 va = A.v + erosim::cross(wa, h.p - A.x), vb = B.v + erosim::cross(wb, h.p - B.x);
-        const Vec3 vrel = h.sampler ? vb - va : va - vb;
-        const double vn = erosim::dot(vrel, h.n);
-        const Vec3 vt = vrel - vn * h.n;
-        const double spring = k * h.depth;
-        const erosim::ContactForce cf = erosim::penalty_contact(spring, c_point, vn, vt, mu, slip_velocity, update->dt,
-                                                                m_red);
+        const Vec3 va = A.v + erosim::cross(wa, hit.p - A.x), vb = B.v + erosim::cross(wb, hit.p - B.x);
+        const Vec3 vrel = hit.sampler ? vb - va : va - vb;
+        const double vn = erosim::dot(vrel, hit.n);
+        const Vec3 vt = vrel - vn * hit.n;
+        const double spring = k * hit.depth;
+        const erosim::ContactForce cf = erosim::penalty_contact(spring, c_point, vn, vt, mu, slip_velocity, h, m_point);
         const double fn = cf.fn;
         const Vec3 &ft = cf.ft;
-        Vec3 force = fn * h.n + ft;    // on the sampling erodent
+        Vec3 force = fn * hit.n + ft;    // on the sampling erodent
         if (two_d) force.z = 0.0;
-        const Vec3 on_a = h.sampler ? -1.0 * force : force;
-        dyn[ea].force = dyn[ea].force + on_a;
-        dyn[eb].force = dyn[eb].force - on_a;
-        Vec3 ta = erosim::cross(h.p - A.x, on_a), tb = erosim::cross(h.p - B.x, -1.0 * on_a);
+        const Vec3 on_a = hit.sampler ? -1.0 * force : force;
+        dyn[ea].pair_force = dyn[ea].pair_force + on_a;
+        dyn[eb].pair_force = dyn[eb].pair_force - on_a;
+        Vec3 ta = erosim::cross(hit.p - A.x, on_a), tb = erosim::cross(hit.p - B.x, -1.0 * on_a);
         if (two_d) ta = {0.0, 0.0, ta.z}, tb = {0.0, 0.0, tb.z};
-        dyn[ea].torque = dyn[ea].torque + ta;
-        dyn[eb].torque = dyn[eb].torque + tb;
-        contact_energy += 0.5 * k * h.depth * h.depth;
-        if (dt > 0.0) {
-          Vec3 damp = (fn - spring) * h.n, fric = ft;
+        dyn[ea].pair_torque = dyn[ea].pair_torque + ta;
+        dyn[eb].pair_torque = dyn[eb].pair_torque + tb;
+        energy += 0.5 * k * hit.depth * hit.depth;
+        if (tally) {
+          Vec3 damp = (fn - spring) * hit.n, fric = ft;
           if (two_d) damp.z = fric.z = 0.0;
-          body_work.push_back({ea, eb, h.p, h.sampler ? -1.0 * fric : fric, h.sampler ? -1.0 * damp : damp});
+          body_work.push_back({ea, eb, hit.p, hit.sampler ? -1.0 * fric : fric, hit.sampler ? -1.0 * damp : damp});
         }
       }
       body_points += static_cast<int>(hits.size());
@@ -818,6 +945,7 @@ void FixErodent::add_erodent_contacts()
                    A.id, B.id, deepest, update->ntimestep, tunnel_fraction, limit, erosim::norm(A.v - B.v),
                    stiffness_given ? "stiffness" : "stiffness_factor", stiffness_given ? stiffness : stiffness_factor);
     }
+  return energy;
 }
 
 /* ----------------------------------------------------------------------
@@ -873,7 +1001,8 @@ double FixErodent::compute_scalar()
    1 contact (penalty) energy, 2 friction work, 3 damping work, 4 erodent kinetic energy,
    5 contacts, 6 active erodents, 7 erodents that have struck and left (has_left),
    8 active erodents within reach of the target (tested for contact this step),
-   9 surface points of erodents inside other erodents (contacts between erodents)
+   9 surface points of erodents inside other erodents (contacts between erodents),
+   10 substeps of the forces between erodents planned for the next step (1: no pair close)
 ------------------------------------------------------------------------- */
 
 double FixErodent::compute_vector(int n)
@@ -888,6 +1017,7 @@ double FixErodent::compute_vector(int n)
   }
   if (n == 7) return in_reach;
   if (n == 8) return body_points;
+  if (n == 9) return substeps;
   double count = 0.0;
   for (size_t e = 0; e < dyn.size(); ++e)
     count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : has_left(e);
@@ -916,9 +1046,9 @@ double FixErodent::compute_array(int i, int j)
     case 10: return b.q.x;
     case 11: return b.q.y;
     case 12: return b.q.z;
-    case 13: return dyn[i].force.x;
-    case 14: return dyn[i].force.y;
-    case 15: return dyn[i].force.z;
+    case 13: return dyn[i].force.x + dyn[i].pair_force.x;
+    case 14: return dyn[i].force.y + dyn[i].pair_force.y;
+    case 15: return dyn[i].force.z + dyn[i].pair_force.z;
     case 16: {
       double r[3][3];
       erosim::qmatrix(b.q, r);

@@ -40,7 +40,10 @@ class FixErodent : public Fix {
  private:
   std::vector<erosim::ErodentBody> bodies;
   struct Dynamic {             // per-erodent quantities of the current step
-    erosim::Vec3 force, torque;
+    erosim::Vec3 force, torque;              // from the target particles (summed over ranks)
+    erosim::Vec3 pair_force, pair_torque;    // from other erodents
+    int substepped = 0;        // in a pair close enough to touch: its pair forces are substepped
+    int substep_next = 0;      // the same for the coming step (planned after the forces)
     int contacts = 0;
     int active = 0;            // moving and touching
     int checked = 0;           // start-up overlap check done
@@ -66,6 +69,11 @@ class FixErodent : public Fix {
   std::vector<std::vector<erosim::Vec3>> samples;    // per erodent: its surface points (body frame)
   std::vector<double> sample_radius;   // per erodent: farthest surface point from the centroid
   int body_points;                     // surface points of erodents inside other erodents, this step
+  int substeps_given;                  // erodent_substeps N (0: auto)
+  double substep_angle;                // auto: a pair's fastest oscillation per substep at most this
+  int substeps;                        // substeps of the pair forces in the coming step
+  int substeps_used;                   // those of the current step
+  double pair_h;                       // the substep the pair forces were last computed for
   struct ErodentHit {                  // a surface point of one erodent inside another
     erosim::Vec3 p, n;                 // lab point, outward normal of the erodent it entered
     double depth;
@@ -73,7 +81,7 @@ class FixErodent : public Fix {
   };
   struct BodyWork {                    // a contact point between erodents a and b, this step:
     int a, b;                          // its friction and damping forces on a (b gets the opposite),
-    erosim::Vec3 p, friction, damping; // tallied against the end-of-step velocities
+    erosim::Vec3 p, friction, damping; // tallied against the end-of-substep velocities
   };
   std::vector<BodyWork> body_work;
   double dtv, dtf;
@@ -100,8 +108,10 @@ class FixErodent : public Fix {
   void update_reach(double rc);
   void stop_if_tunnelling(const std::vector<int> &active, double bottom);
   void group_extent(int up, double &bottom, double &top) const;
-  void add_erodent_contacts();
-  void tally_erodent_work();
+  int plan_substeps();
+  double erodent_pair_forces(double h, bool inner);
+  void kick_pairs(double hf);
+  void tally_erodent_work(double weight);
 };
 
 }    // namespace LAMMPS_NS

@@ -3,6 +3,7 @@
 #include "geometry/body_contact.h"
 #include "geometry/contact_law.h"
 #include "geometry/erodent_spec.h"
+#include "geometry/pair_substeps.h"
 
 #include <gtest/gtest.h>
 
@@ -304,4 +305,29 @@ TEST(ContactLaw, SpringLessDamperNeverAttractsAndFrictionIsRegularised)
   // mu fn v / 0.05
   const ContactForce creep = penalty_contact(10.0, 0.0, 0.0, {0.0, 1e-4, 0.0}, 0.5, 1e-3, 1e-2, 1.0);
   EXPECT_NEAR(creep.ft.y, -5.0 * 1e-4 / 0.05, 1e-15);
+}
+
+TEST(PairSubsteps, LeastPointMassAddsTranslationAndRotationAtTheFarthestPoint)
+{
+  // unit cubes of mass 1 (I = 1/6) and 2 (I = 1/3), corners at sqrt(3)/2: 1 + 1/2 + (3/4) 6 + (3/4) 3
+  const double r = std::sqrt(3.0) / 2.0;
+  EXPECT_NEAR(point_inverse_mass(1.0, 1.0 / 6.0, r, 2.0, 1.0 / 3.0, r), 1.5 + 4.5 + 2.25, 1e-12);
+}
+
+TEST(PairSubsteps, EnoughThatThePairTurnsAtMostTheAngleASubstep)
+{
+  // k / m = 1e14 s^-2 on 4 points: omega = 2e7 s^-1
+  EXPECT_EQ(pair_substeps(1e14, 4, 1e-9, 0.1, 1000), 1);     // 0.02 rad a step
+  EXPECT_EQ(pair_substeps(1e14, 4, 1e-8, 0.1, 1000), 2);     // 0.2 rad: two of 0.1
+  EXPECT_EQ(pair_substeps(1e14, 4, 1.2e-8, 0.1, 1000), 3);   // 0.24 rad: three of 0.08
+  EXPECT_EQ(pair_substeps(1e14, 4, 1e-6, 0.1, 50), 50);      // 20 rad: capped
+  EXPECT_EQ(pair_substeps(0.0, 4, 1e-6, 0.1, 50), 1);        // no spring
+}
+
+TEST(PairSubsteps, BodiesMayTouchOnlyIfTheirGapCloses)
+{
+  // radii 1 and 2, centroids 5 apart: a gap of 2, closed at 1 per unit time in 2
+  EXPECT_FALSE(may_touch_within(5.0, 1.0, 2.0, 1.0, 1.9));
+  EXPECT_TRUE(may_touch_within(5.0, 1.0, 2.0, 1.0, 2.0));
+  EXPECT_TRUE(may_touch_within(2.5, 1.0, 2.0, 0.0, 0.0));    // already overlapping spheres
 }
