@@ -11,6 +11,7 @@ import pytest
 
 from datafiles import BLASTING, OVERLAPPING_3D_NO_THERMAL, OVERLAPPING_3D_SCENES
 from erosim.analysis.angle import run_point
+from hull_distance import hull_distance
 from erosim.samples.shapes import prism
 from erosim.spec.isolated import Piece
 from erosim.spec.overlapping import OverlappingImpacts, SampleParticle
@@ -86,9 +87,10 @@ def test_the_erodent_file_chains_the_activations_and_is_seeded():
 
 def test_a_group_launched_together_starts_one_behind_the_other_just_clear():
     """launch = together: a group's members are activated with its first, each placed back along
-    the common flight path by the least distance that clears the bounding spheres of the members
-    before it by one spacing (closer by 0.1 um and one would touch); they still land on their
-    impact points, and the group time allows the last one its longer flight."""
+    the common flight path until its pieces clear those of the members before it by one spacing
+    (spec.clearance, tested alone in test_clearance.py), never further than their bounding
+    spheres would need; they still land on their impact points, and the group time allows the
+    last one its longer flight."""
     spec = _spec(n=5, group_size=3, alpha=30.0, launch="together")
     text = spec.erodent_file_text()
     activations = [line.split()[1] for line in text.splitlines() if line.strip().startswith("activate")]
@@ -98,14 +100,20 @@ def test_a_group_launched_together_starts_one_behind_the_other_just_clear():
     # a 40 um cube's corners are sqrt(3) x 20 um from its centre
     assert radii == pytest.approx([math.sqrt(3) * 20e-6] * 5, rel=1e-9)
     u = np.array([math.cos(math.radians(30.0)), 0.0, -math.sin(math.radians(30.0))])
+    shapes = [np.vstack(spec.single(k).lab_vertices_m()) for k in range(5)]
     for group in ([0, 1, 2], [3, 4]):
         assert back[group[0]] == 0.0
         for j in group[1:]:
-            clearances = [np.linalg.norm(starts[j] - starts[i]) - radii[i] - radii[j] for i in group if i < j]
-            assert min(clearances) >= spec.spacing_m * (1 - 1e-9)
+            for i in (i for i in group if i < j):
+                assert hull_distance(shapes[i] + starts[i], shapes[j] + starts[j]) >= spec.spacing_m * (1 - 1e-9)
             assert back[j] > 0.0
-            nearer = starts[j] + 0.1e-6 * u
-            assert min(np.linalg.norm(nearer - starts[i]) - radii[i] - radii[j] for i in group if i < j) < spec.spacing_m
+            # the bounding-sphere rule: the least setback past which the spheres clear by a spacing
+            sphere = 0.0
+            for i in (i for i in group if i < j):
+                d = starts[j] + back[j] * u - starts[i]
+                reach = radii[i] + radii[j] + spec.spacing_m
+                sphere = max(sphere, d @ u + math.sqrt(max((d @ u) ** 2 - d @ d + reach ** 2, 0.0)))
+            assert back[j] <= sphere * (1 + 1e-12)
     activation, t_group = spec.activation_times_s(), spec.group_time()
     assert list(activation) == pytest.approx([0.0, 0.0, 0.0, t_group, t_group])
     for k in range(5):
@@ -230,9 +238,9 @@ def test_a_particle_turned_away_by_its_group_neighbour_counts_as_gone(tmp_path):
     more than 1 % before any target contact), and it has left once it is out of contact, rising
     and above the start height, though it never struck: the group ends when both have gone,
     long before its time limit, instead of waiting for an impact that never comes (and holding
-    back every later group).  The total energy stays within the run's 2 % guard through the
-    collision of the two (a transient of the penalty contact: 1.5 % measured for one sample
-    mid-collision) and within 1 % after it."""
+    back every later group).  The total energy stays within 1 % throughout (0.47 % at most, the
+    meetings of the two advanced in substeps; on the target's step alone they took it to 2.6 %
+    and the 2 % guard stopped the run) and after."""
     particles = [SampleParticle(particle_id=10 + k, pieces=[_cube(40.0)], orientation_quaternion=ON_EDGE,
                                 speed_mps=110.0) for k in range(2)]
     spec = OverlappingImpacts(particles=particles, erodent_density=3950.0, alpha_deg=90.0, spacing_m=20e-6,
@@ -247,7 +255,7 @@ def test_a_particle_turned_away_by_its_group_neighbour_counts_as_gone(tmp_path):
     assert second["rebound_angle_deg"] > 0.0
     assert s["groups_ended_at_time_limit"] == 0 and s["simulated_time_s"] < 0.5 * spec.group_time()
     assert s["impacts_struck_in_flight"] == 1 and s["launch"] == "together"
-    assert s["energy_max_drift_percent"] < 2.0 and abs(s["energy_final_drift_percent"]) < 1.0
+    assert s["energy_max_drift_percent"] < 1.0 and abs(s["energy_final_drift_percent"]) < 1.0
     from erosim.analysis.erodents import COL, read_trajectories, trajectory_files
 
     traj = read_trajectories(trajectory_files(tmp_path))

@@ -12,8 +12,8 @@ groups (one dose-curve point and one restart per group).  Two launches (``launch
 * ``together``: the reference study's "three at a time".  The members of a group are activated
   together when every particle before has left (``after_previous``, then ``with_previous``);
   each member after the first starts further back along the common flight path, just far enough
-  that its bounding sphere clears those of the members before it by one spacing, so they arrive
-  one behind the other and a rebounding particle can strike the next (fix erodent's contact
+  that its pieces clear those of the members before it by one spacing, so they arrive one behind
+  the other and a rebounding particle can strike the next (fix erodent's contact
   between erodents).
 
 A group ends when all its particles have left; it waits at most group_time for its first to be
@@ -29,8 +29,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from .clearance import setback_to_clear
 from .isolated import IsolatedImpact, Piece, check_lengths
-from .setback import sphere_setback
 from .target_physics import TargetPhysics
 
 
@@ -169,18 +169,18 @@ class OverlappingImpacts(TargetPhysics):
     def _group_setbacks_m(self, members: range, places: np.ndarray) -> np.ndarray:
         """How far back along the flight path each of the members (one group) starts beyond its
         own place (places: every particle's, _places_m()).  Member j goes back by the least
-        s >= 0 beyond which its bounding sphere clears every earlier member's by one spacing:
-        with the common flight direction u, |d - s u| >= R_i + R_j + dx for every s past the
-        larger root of that quadratic in s (d: member j's place less member i's start).  All fly
+        s >= 0 beyond which its pieces clear those of every earlier member (at its start) by one
+        spacing (spec.clearance: the line through the Minkowski difference of the two).  All fly
         the same way, so a clear start stays clear until one is turned by an impact (or a faster
         one gains on a slower)."""
         back = np.zeros(len(members))
         u = self._flight_direction()
-        radii = [self.bounding_radius_m(k) for k in members]
+        shapes = [self.single(k).lab_vertices_m() for k in members]
         for j, kj in enumerate(members):
             for i, ki in enumerate(members[:j]):
-                d = places[kj] - (places[ki] - back[i] * u)
-                back[j] = max(back[j], sphere_setback(d, u, radii[i] + radii[j] + self.spacing_m))
+                start_i = places[ki] - back[i] * u
+                back[j] = max(back[j], setback_to_clear(shapes[j], shapes[i], places[kj] - start_i, u,
+                                                        self.spacing_m))
         return back
 
     def setbacks_m(self, places: np.ndarray | None = None) -> np.ndarray:
