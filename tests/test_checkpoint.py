@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -219,6 +220,11 @@ def test_parts_are_listed_in_the_order_written_and_a_torn_last_line_dropped(tmp_
     assert numeric_rows(torn, torn_end_ok=True).tolist() == [[1, 2], [3, 4]]
     with pytest.raises(ValueError):
         numeric_rows(torn)
+    # a run stopped before its first output row: an empty table, and no warning
+    torn.write_text("# t a\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert numeric_rows(torn).size == 0
 
 
 def test_a_resumed_part_needs_the_initial_energy_and_checkpoints_are_counted_in_steps():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -66,7 +67,10 @@ def numeric_rows(path: str | Path, torn_end_ok: bool = False) -> np.ndarray:
     earlier part of a resumed run, killed while it wrote, so its last line may be cut short; that
     line is dropped (a later part supersedes it anyway)."""
     if not torn_end_ok:
-        return np.loadtxt(path, comments="#", ndmin=2)
+        # a run stopped before its first output leaves a header only: an empty table, not a warning
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="loadtxt: input contained no data")
+            return np.loadtxt(path, comments="#", ndmin=2)
     lines = [ln for ln in Path(path).read_text(errors="replace").splitlines(keepends=True)
              if ln.strip() and not ln.lstrip().startswith("#")]
     if lines and not lines[-1].endswith("\n"):
