@@ -842,16 +842,19 @@ int FixErodent::plan_substeps()
   if (!erodent_contact) return 1;
   int m = 1;
   const int nbody = static_cast<int>(bodies.size());
+  std::vector<double> spin_speed(nbody, 0.0);    // spin times the surface radius
+  for (int e = 0; e < nbody; ++e)
+    if (dyn[e].active)
+      spin_speed[e] = erosim::norm(erosim::angular_velocity(bodies[e].q, bodies[e].L, bodies[e].principal)) *
+                      sample_radius[e];
   for (int a = 0; a < nbody; ++a) {
     if (!dyn[a].active) continue;
     const auto &A = bodies[a];
-    const Vec3 wa = erosim::angular_velocity(A.q, A.L, A.principal);
     for (int b = a + 1; b < nbody; ++b) {
       if (!dyn[b].active) continue;
       const auto &B = bodies[b];
-      const Vec3 wb = erosim::angular_velocity(B.q, B.L, B.principal);
       const double ra = sample_radius[a], rb = sample_radius[b];
-      const double speed = erosim::norm(A.v - B.v) + erosim::norm(wa) * ra + erosim::norm(wb) * rb;
+      const double speed = erosim::norm(A.v - B.v) + spin_speed[a] + spin_speed[b];
       if (!erosim::may_touch_within(erosim::norm(A.x - B.x), ra, rb, speed, 2.0 * update->dt)) continue;
       dyn[a].substep_next = dyn[b].substep_next = 1;
       if (substeps_given) {
