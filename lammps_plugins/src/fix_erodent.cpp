@@ -474,7 +474,7 @@ bool FixErodent::has_left(size_t e) const
   const auto &b = bodies[e];
   const int up = domain->dimension == 2 ? 1 : 2;
   const double v_up = up == 1 ? b.v.y : b.v.z;
-  const bool height_set = leave_height > -1e299;
+  const bool height_set = leave_height_given();
   if (!dyn[e].active || dyn[e].contacts != 0) return false;
   if (flight_misses_the_target(e)) return true;
   if (!((dyn[e].touched || height_set) && v_up > 0.0)) return false;
@@ -506,10 +506,7 @@ bool FixErodent::flight_misses_the_target(size_t e) const
   const auto &b = bodies[e];
   const bool two_d = domain->dimension == 2;
   const int up = two_d ? 1 : 2;
-  double radius = 0.0;
-  for (const auto &piece : b.pieces)
-    for (const auto &v : piece.vertices)
-      radius = std::max(radius, std::sqrt(v.x * v.x + v.y * v.y + (two_d ? 0.0 : v.z * v.z)));
+  const double radius = sample_radius[e];    // of its vertices (2D: in the plane), set in init()
   const double margin = radius + 2.0 * std::max(contact_radius, std::max(reach_rc, 0.0));
   const double x[3] = {b.x.x, b.x.y, b.x.z};
   const double v[3] = {b.v.x, b.v.y, b.v.z};
@@ -519,7 +516,7 @@ bool FixErodent::flight_misses_the_target(size_t e) const
     if (domain->periodicity[d]) continue;
     const double lo = domain->boxlo[d] - margin;
     double hi = domain->boxhi[d] + margin;
-    if (d == up && leave_height > -1e299) hi = std::max(hi, leave_height + radius);
+    if (d == up && leave_height_given()) hi = std::max(hi, leave_height + radius);
     if (v[d] == 0.0) {
       if (x[d] < lo || x[d] > hi) return true;
       continue;

@@ -102,6 +102,7 @@ class FixErodent : public Fix {
   void refuse_activation_inside(int e);
   bool has_left(size_t e) const;
   bool flight_misses_the_target(size_t e) const;
+  bool leave_height_given() const { return leave_height > -1e299; }
   void write_trajectory();
   void write_vtk();
   double target_modulus();
