@@ -175,7 +175,13 @@ def test_a_kernel_ladder_runs_both_kernels_and_reports_every_change(tmp_path):
     # the cost is the CPU of each one-rank run: recorded, positive, not above its wall time
     assert report["cost_seconds"] == report["cpu_seconds"]
     assert all(0.0 < c <= w + 0.5 for c, w in zip(report["cpu_seconds"], report["wall_seconds"]))
+    # memory: LAMMPS's own per-rank estimate of each one-rank run, as its log gives it
+    from erosim.analysis.lammps_output import memory_mb
+
+    for member, mb in zip(("member-0000", "member-0001"), report["memory_mb"]):
+        assert mb == memory_mb(edir / member / "log.lammps") and mb > 0
     text = out.with_suffix(".md").read_text()
+    assert "| memory MB |" in text
     assert all(f"### {LABELS[o]}" in text for o in OUTPUTS) and "| cubic |" in text
     assert out.with_suffix(".png").stat().st_size > 1000
     # an interrupted ladder: the cubic member lost its results; --resume reruns only that member

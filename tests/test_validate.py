@@ -28,6 +28,10 @@ def test_report_has_the_documented_fields_and_errors(tmp_path):
     assert row["error_percent_depth_um"] == pytest.approx(100 * (row["depth_um"] / 114 - 1))
     assert rep["mape_percent"]["depth_um"] == pytest.approx(abs(row["error_percent_depth_um"]))
     assert rep["settings"]["spacing_um"] == 80
+    # the cost: CPU and LAMMPS's memory estimate of the one-rank run, as its log gives it
+    from erosim.analysis.lammps_output import memory_mb
+
+    assert row["cpu_s"] > 0 and row["memory_mb"] == memory_mb(Path(row["run_dir"]) / "log.lammps") > 0
     # the same material under a name only an extra file holds (as erosim calibrate writes them):
     # every part of the run and its analysis must read it from there, and give the same crater
     import tomllib

@@ -43,12 +43,14 @@ def rule_text(report: dict) -> str:
 
 
 def runs_table(report: dict) -> list[str]:
-    lines = [f"| {report['setting']} | particles | CPU s | wall s | energy drift % |",
-             "| --- | --- | --- | --- | --- |"]
+    lines = [f"| {report['setting']} | particles | CPU s | wall s | memory MB | energy drift % |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    memory = report.get("memory_mb") or [None] * len(report["settings"])    # reports before the record
     for i in range(len(report["settings"])):
         drift = report["energy_drift_percent"][i]
         lines.append(f"| {_setting_label(report, i)} | {report['particles'][i]} | {report['cost_seconds'][i]:.1f} | "
-                     f"{report['wall_seconds'][i]:.1f} | {'-' if drift is None else f'{drift:.2f}'} |")
+                     f"{report['wall_seconds'][i]:.1f} | {'-' if memory[i] is None else f'{memory[i]:.0f}'} | "
+                     f"{'-' if drift is None else f'{drift:.2f}'} |")
     return lines
 
 
@@ -90,7 +92,7 @@ def markdown(report: dict, png_name: str | None) -> str:
              f"; `{report['setting']}` = {settings}; tolerance {100 * tol:g} %.  "
              "Cost: the CPU seconds of each LAMMPS run (one rank; the wall seconds for a run that predates "
              "the CPU record), which on a shared machine do not count the waiting for a core that the wall "
-             "time does.", "",
+             "time does; memory: LAMMPS's own estimate over all ranks (its per-rank allocation line).", "",
              rule_text(report), "", "## Runs", "", *runs_table(report), "",
              "## Every output", "",
              f"Within {100 * tol:g} % for every output ({', '.join(best['outputs_considered'])}): "

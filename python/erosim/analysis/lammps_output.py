@@ -96,3 +96,26 @@ def read_ave_time(path: str | Path, torn_end_ok: bool = False) -> dict[str, np.n
     if len(names) != data.shape[1]:
         names = [f"c{i}" for i in range(data.shape[1])]
     return {name: data[:, i] for i, name in enumerate(names)}
+
+
+_MEMORY_LINE = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| (\S+) \| \S+ Mbytes")
+_GRID_LINE = re.compile(r"(\d+) by (\d+) by (\d+) MPI processor grid")
+
+
+def mpi_ranks(log: str | Path) -> int | None:
+    """MPI ranks of a LAMMPS log, from its processor grid line ("1 by 2 by 1 MPI processor grid")."""
+    m = _GRID_LINE.search(Path(log).read_text(errors="replace"))
+    return int(m.group(1)) * int(m.group(2)) * int(m.group(3)) if m else None
+
+
+def memory_mb(log: str | Path) -> float | None:
+    """LAMMPS's own estimate of the memory a run held, in MB over all its ranks: the largest of the
+    log's "Per MPI rank memory allocation (min/avg/max)" lines (one per run command), its average
+    per rank times the ranks.  It counts the atoms, neighbour lists and styles' arrays LAMMPS
+    allocated, not the executable or MPI's buffers.  None without such a line."""
+    text = Path(log).read_text(errors="replace")
+    averages = [float(m.group(1)) for m in _MEMORY_LINE.finditer(text)]
+    ranks = mpi_ranks(log)
+    if not averages or ranks is None:
+        return None
+    return max(averages) * ranks

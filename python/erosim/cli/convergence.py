@@ -126,6 +126,7 @@ def build_report(args, scene, key: str, settings: list, summaries: list[dict], o
             "cpu_seconds": [s.get("cpu_seconds") for s in summaries],
             "wall_seconds": [float(s["wall_seconds"]) for s in summaries],
             "particles": [s["particles"] for s in summaries],
+            "memory_mb": [s.get("memory_mb") for s in summaries],
             "energy_drift_percent": [s.get("energy_drift_percent") for s in summaries],
             "outputs": outputs, "overall": overall(settings, outputs, costs, tol)}
 

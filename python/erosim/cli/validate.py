@@ -189,7 +189,8 @@ def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0
             # the CPU the LAMMPS ranks used (wall x ranks only where a run predates that record), plus
             # this process's analysis: wall time would charge a shared machine's waiting to the rung
             "cpu_s": (single_impact.cpu_seconds(run_dir) or wall * nprocs) + (time.process_time() - t0),
-            "wall_s": wall, "particles": s["particles"], "run_dir": str(run_dir)}
+            "wall_s": wall, "particles": s["particles"], "memory_mb": s["memory_mb"],
+            "run_dir": str(run_dir)}
 
 
 def main(args) -> int:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import energy_columns, max_drift_percent
-from ..analysis.lammps_output import read_thermo
+from ..analysis.lammps_output import memory_mb as memory_mb_of, mpi_ranks, read_thermo
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
@@ -181,14 +181,17 @@ def _killed_part_cpu(run_dir: Path, script: str, next_script: str) -> float | No
     upto = steps <= after[0]["Step"][0]
     if not upto.any():
         return None
-    ranks = _ranks(run_dir / _log_of(script))
+    ranks = mpi_ranks(run_dir / _log_of(script))
     return float(wall[upto][-1]) * ranks if ranks else None
 
 
-def _ranks(log: Path) -> int | None:
-    """MPI ranks of a LAMMPS log, from its processor grid line ("1 by 2 by 1 MPI processor grid")."""
-    m = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", log.read_text(errors="replace"))
-    return int(m.group(1)) * int(m.group(2)) * int(m.group(3)) if m else None
+def memory_mb(run_dir: Path) -> float | None:
+    """The largest memory LAMMPS reported over the run's parts (lammps_output.memory_mb), None
+    when no log has the line."""
+    scripts = ["in.lammps"] + [f"in.resume_{k}.lammps" for k in checkpoint.resumed_parts(run_dir)]
+    found = [memory_mb_of(log) for log in (Path(run_dir) / _log_of(s) for s in scripts) if log.is_file()]
+    found = [m for m in found if m is not None]
+    return max(found) if found else None
 
 
 def finished_marker(run_dir: Path, script: str = "in.lammps") -> Path:
@@ -259,6 +262,7 @@ def analyze(run_dir: Path) -> dict:
         "far_field_offset_um": 1e6 * (surface - original),
         "crater_width_um": 1e6 * m["crater_width"],
         "slits_bridged": slits,
+        "memory_mb": memory_mb(run_dir),
     }
     energy = energy_columns(run_dir)
     if energy:
