@@ -50,8 +50,8 @@ def test_taylor_bar_final_length_and_energy(lammps):
     machine.)  `make taylor-convergence` gives 17.13, 17.10, 17.02, 16.97 mm at 0.6, 0.4, 0.3,
     0.25 mm spacing (+5.7, +5.6, +5.1, +4.8 %): the 5 % band is reached at 0.25 mm, which this
     test runs on two ranks (74,664 particles; 653 s in the suite of 2026-12-18, its longest
-    test).  Artificial viscosity is off: no
-    strong shock needs it and its dissipation is not physics (the benchmark measures it).
+    test).  Artificial viscosity is off: no strong shock needs it and its dissipation is not
+    physics (the benchmark measures it).
     """
     run = lammps(datafiles.TAYLOR_BAR, {"DX": 0.25e-3, "ALPHA": 0.0, "BETA": 0.0}, nprocs=2)
     res = _taylor_result(run)
