@@ -880,7 +880,8 @@ int FixErodent::plan_substeps()
 
 double FixErodent::erodent_pair_forces(double h, bool inner)
 {
-  for (auto &d : dyn) d.pair_force = d.pair_torque = Vec3();
+  for (auto &d : dyn)    // a substep's evaluation leaves the others' (zero: none is near) alone
+    if (!inner || d.substepped) d.pair_force = d.pair_torque = Vec3();
   body_points = 0;
   body_work.clear();
   pair_h = h;
