@@ -170,6 +170,21 @@ def test_resume_keeps_completed_rows_and_runs_only_the_rest(tmp_path, monkeypatc
     assert not (tmp_path / "other.json").exists()
 
 
+@pytest.mark.parametrize("text, why", [("{not json", "Expecting property name"),
+                                       ('{"settings": {}}', "'rows'"),
+                                       ('{"settings": {}, "rows": {}}', "wrong type")])
+def test_resume_of_what_is_not_a_report_is_refused_naming_it(tmp_path, capsys, text, why):
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV)
+    bad = tmp_path / "bad.json"
+    bad.write_text(text)
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(bad), "-o", str(tmp_path / "r.json"),
+                "--out", str(tmp_path / "runs")]) != 0
+    err = capsys.readouterr().err
+    assert f"--resume {bad}: not a readable validate report" in err and why in err
+    assert not (tmp_path / "r.json").exists() and not (tmp_path / "runs").exists()
+
+
 def test_resume_keeps_the_rows_of_a_report_made_with_another_target_material(tmp_path, monkeypatch):
     """--materials F --target-material T with --resume: the earlier report's rows ran on T too, so
     they are kept (before, its CSV's own target column was compared with T and every row was

@@ -217,12 +217,13 @@ def main(args) -> int:
                 "thermal_softening": True, "damage": True,
                 "friction": 0.1, "cases": str(args.cases), "versions": versions(),
                 **_material_settings(cases)}
-    kept = resumed_rows(args.resume, settings, cases, getattr(args, "materials", None),
-                        getattr(args, "target_material", None)) if getattr(args, "resume", None) else {}
-    # the earlier report's unfinished rows, whose run directories may go on from a checkpoint
-    unfinished = {}
+    kept, unfinished = {}, {}
     if getattr(args, "resume", None):
-        unfinished = {int(r["point"]): r for r in json.loads(Path(args.resume).read_text())["rows"]
+        old = read_report(args.resume)
+        kept = resumed_rows(old, args.resume, settings, cases, getattr(args, "materials", None),
+                            getattr(args, "target_material", None))
+        # the earlier report's unfinished rows, whose run directories may go on from a checkpoint
+        unfinished = {int(r["point"]): r for r in old["rows"]
                       if r.get("point") is not None and int(r["point"]) not in kept}
     if getattr(args, "reanalyze", False):
         if not kept:
@@ -304,9 +305,21 @@ ROW_KEYS = ("depth_um", "lip_um", "crater_area_um2", "crater_volume_mm3", "rebou
 RESUME_SETTINGS = MODEL_SETTINGS
 
 
-def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict], materials: str | None = None,
+def read_report(report_path: str | Path) -> dict:
+    """An earlier validate report, refused unless it has its settings and rows."""
+    try:
+        old = json.loads(Path(report_path).read_text())
+        if not isinstance(old["settings"], dict) or not isinstance(old["rows"], list):
+            raise TypeError("settings or rows of the wrong type")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"--resume {report_path}: not a readable validate report ({exc})") from None
+    return old
+
+
+def resumed_rows(old: dict, report_path: str | Path, settings: dict, cases: list[dict], materials: str | None = None,
                  target_material: str | None = None) -> dict[int, dict]:
-    """The completed rows of an earlier report, by point, for the cases whose inputs match.
+    """The completed rows of an earlier report (read_report of report_path), by point, for the
+    cases whose inputs match.
     materials, target_material: this run's --materials/--target-material; the earlier report's
     cases pass through the same mapping (apply_materials), else a mapped target would differ from
     its CSV's target column and drop every row without a word.
@@ -314,11 +327,7 @@ def resumed_rows(report_path: str | Path, settings: dict, cases: list[dict], mat
     Refused when a setting differs (naming it), so rows of different models never share a report.
     A row is kept when it has no error and its case's inputs (speed, angles, shape) are unchanged;
     it keeps the versions it ran with under ``versions``."""
-    try:
-        old = json.loads(Path(report_path).read_text())
-        old_settings, old_rows = old["settings"], old["rows"]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"--resume {report_path}: not a readable validate report ({exc})") from None
+    old_settings, old_rows = old["settings"], old["rows"]
     for key in RESUME_SETTINGS:
         if old_settings.get(key) != settings.get(key):
             raise ValueError(f"--resume {report_path}: setting '{key}' is {old_settings.get(key)!r} there but "
