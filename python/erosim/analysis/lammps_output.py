@@ -102,10 +102,14 @@ _MEMORY_LINE = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = \S+
 _GRID_LINE = re.compile(r"(\d+) by (\d+) by (\d+) MPI processor grid")
 
 
+def _ranks_in(text: str) -> int | None:
+    m = _GRID_LINE.search(text)
+    return int(m.group(1)) * int(m.group(2)) * int(m.group(3)) if m else None
+
+
 def mpi_ranks(log: str | Path) -> int | None:
     """MPI ranks of a LAMMPS log, from its processor grid line ("1 by 2 by 1 MPI processor grid")."""
-    m = _GRID_LINE.search(Path(log).read_text(errors="replace"))
-    return int(m.group(1)) * int(m.group(2)) * int(m.group(3)) if m else None
+    return _ranks_in(Path(log).read_text(errors="replace"))
 
 
 def memory_mb(log: str | Path) -> float | None:
@@ -115,7 +119,7 @@ def memory_mb(log: str | Path) -> float | None:
     allocated, not the executable or MPI's buffers.  None without such a line."""
     text = Path(log).read_text(errors="replace")
     averages = [float(m.group(1)) for m in _MEMORY_LINE.finditer(text)]
-    ranks = mpi_ranks(log)
+    ranks = _ranks_in(text)
     if not averages or ranks is None:
         return None
     return max(averages) * ranks
