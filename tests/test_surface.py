@@ -72,3 +72,44 @@ def test_columns_shifted_onto_cell_edges_do_not_open_false_dips():
     c, p = surface_profile(x, y, dx, -10.0, 10.0)
     inner = p[1:-1]
     assert np.nanmax(np.abs(inner)) < 0.1 * dx
+
+
+def test_side_faces_drawn_in_are_not_read_as_a_deep_crater():
+    """A notch 2 deep and 4 wide in a 20 x 8 lattice whose free side columns have drawn in above
+    the held base (the bottom two rows): the left one by 1.2 spacings, the right one by 1.5.  The
+    outermost cells of the original width then hold only the base, 6 below the surface, which
+    used to be the 'deepest point'; the scan over the top face as it stands finds the notch."""
+    from erosim.analysis.surface import scan_limits, top_face_edges
+
+    dx = 1.0
+    x, y = _lattice(20, 8, dx)
+    ids = np.arange(len(x))
+    edges = top_face_edges(ids, np.c_[x, y], dx)
+    [(low, high)] = edges
+    assert x[low].tolist() == [-9.5] and x[high].tolist() == [9.5]
+    notch = (np.abs(x) < 2.0) & (y > -2 * dx)
+    above_base = y > -6 * dx
+    moved = x.copy()
+    moved[(x == -9.5) & above_base] += 1.2
+    moved[(x == 9.5) & above_base] -= 1.5
+    keep = ~notch
+    c, p = surface_profile(moved[keep], y[keep], dx, -10.0, 10.0)
+    assert crater_metrics_2d(c, p, 0.0)["depth"] == pytest.approx(6.0)     # the fault
+    [(lo, hi)] = scan_limits(edges, ids[keep], np.c_[moved, y][keep], dx, [(-10.0, 10.0)])
+    assert (lo, hi) == (pytest.approx(-8.8), pytest.approx(8.5))
+    c, p = surface_profile(moved[keep], y[keep], dx, lo, hi)
+    m = crater_metrics_2d(c, p, 0.0)
+    assert m["depth"] == pytest.approx(2.0)
+    assert m["crater_area"] == pytest.approx(8.0)
+    assert np.nanmin(p) == pytest.approx(-2.0)
+
+
+def test_scan_limits_keep_the_default_where_the_edge_particles_are_gone():
+    from erosim.analysis.surface import scan_limits, top_face_edges
+
+    x, y = _lattice(6, 3, 1.0)
+    ids = np.arange(len(x))
+    edges = top_face_edges(ids, np.c_[x, y], 1.0)
+    gone = (x == -2.5) & (y == -0.5)
+    [(lo, hi)] = scan_limits(edges, ids[~gone], np.c_[x, y][~gone], 1.0, [(-4.0, 4.0)])
+    assert (lo, hi) == (-4.0, 3.0)

@@ -71,3 +71,23 @@ def test_a_2d_dump_is_refused_with_the_missing_column(tmp_path, capsys):
                                      "-1 1\n-1 1\n-1 1\nITEM: ATOMS id x y\n1 0 0\n")
     assert cli(["surface", str(tmp_path / "a.dump"), "--spacing-um", "1"]) == 2
     assert "missing z" in capsys.readouterr().err
+
+
+def test_a_side_face_drawn_in_is_not_read_as_a_crater(tmp_path):
+    """A flat 20 x 20 x 8 um block whose x = min face has drawn in by 1.3 um above the held
+    base (the bottom two layers): the map over the original footprint would hold a row of cells
+    with only the base, 6 um below the surface.  The map covers the top face as it stands: no
+    crater, and the mapped width is one cell less."""
+    full = _block(20, 8)
+    final = full.copy()
+    side = (full[:, 0] == full[:, 0].min()) & (full[:, 2] > -6 * DX)
+    final[side, 0] += 1.3 * DX
+    _write(tmp_path / "initial.dump", full)
+    _write(tmp_path / "final.dump", final)
+    out = tmp_path / "out"
+    assert cli(["surface", str(tmp_path / "final.dump"), "--initial", str(tmp_path / "initial.dump"),
+                "--spacing-um", "1", "--out", str(out)]) == 0
+    r = json.loads((out / "surface.json").read_text())
+    assert r["depth_um"] == pytest.approx(0.0, abs=1e-9)
+    assert r["crater_volume_mm3"] == pytest.approx(0.0, abs=1e-18)
+    assert r["evaluation_area_mm2"] == pytest.approx(18 * 19 * 1e-6, rel=0.02)

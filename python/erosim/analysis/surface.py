@@ -71,6 +71,39 @@ def surface_profile(x: np.ndarray, height: np.ndarray, dx: float, x_min: float, 
     return centres, top
 
 
+def top_face_edges(ids: np.ndarray, positions: np.ndarray, spacing: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Ids of the outermost particles of the top layer along each horizontal axis (low side,
+    high side), from the initial target (positions (n, d), the last column vertical): the
+    particles a profilometer scan of the top face starts and ends on."""
+    ids, positions = np.asarray(ids), np.asarray(positions, dtype=float)
+    top = positions[:, -1] > positions[:, -1].max() - 0.5 * spacing
+    out = []
+    for axis in range(positions.shape[1] - 1):
+        a = positions[top, axis]
+        out.append((ids[top][a < a.min() + 0.5 * spacing], ids[top][a > a.max() - 0.5 * spacing]))
+    return out
+
+
+def scan_limits(edges: list[tuple[np.ndarray, np.ndarray]], ids: np.ndarray, positions: np.ndarray,
+                spacing: float, default: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Per horizontal axis, the limits of a scan over the top face as it stands in this frame.
+
+    The scan runs from half a spacing outside the innermost of the low-side edge particles
+    (:func:`top_face_edges`) to half a spacing outside the innermost of the high-side ones, so
+    its outermost cells sit on the top face.  A side face that has drawn in (the target's free
+    sides move under the impact's waves, by more than a spacing on fine lattices) then leaves no
+    outermost cell whose only material is the held base far below, which would read as the
+    deepest point of the surface.  Edge particles not in the frame (removed) are ignored; an
+    axis with none left keeps its `default` limits."""
+    ids, positions = np.asarray(ids), np.asarray(positions, dtype=float)
+    out = []
+    for axis, ((low, high), (lo, hi)) in enumerate(zip(edges, default)):
+        at_low, at_high = positions[np.isin(ids, low), axis], positions[np.isin(ids, high), axis]
+        out.append((float(at_low.max()) - 0.5 * spacing if len(at_low) else lo,
+                    float(at_high.min()) + 0.5 * spacing if len(at_high) else hi))
+    return out
+
+
 def bridge_slits(profile: np.ndarray, dx: float) -> tuple[np.ndarray, int]:
     """A stylus cannot enter a gap one cell wide: a cell lower than both neighbours by more than
     one particle spacing (a crack opened between two particle columns) takes the lower of its

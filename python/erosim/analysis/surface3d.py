@@ -18,7 +18,7 @@ import numpy as np
 from .dumps import DumpFrame
 from .removal import detached, held_base_ids
 from .roughness import areal_roughness
-from .surface import crater_metrics_3d, height_map
+from .surface import crater_metrics_3d, height_map, scan_limits, top_face_edges
 
 
 def analyze_frame(final: DumpFrame, spacing: float, initial: DumpFrame | None = None,
@@ -33,6 +33,10 @@ def analyze_frame(final: DumpFrame, spacing: float, initial: DumpFrame | None = 
     keep = ~gone
     bounds = (float(ref["x"].min() - 0.5 * dx), float(ref["x"].max() + 0.5 * dx),
               float(ref["y"].min() - 0.5 * dx), float(ref["y"].max() + 0.5 * dx))
+    if initial is not None:     # the map covers the top face as it stands (its sides may have drawn in)
+        edges = top_face_edges(initial["id"], initial.stack("x", "y", "z"), dx)
+        (x0, x1), (y0, y1) = scan_limits(edges, final["id"][keep], pos[keep], dx, [bounds[:2], bounds[2:]])
+        bounds = (x0, x1, y0, y1)
     xc, yc, zmap = height_map(pos[keep, 0], pos[keep, 1], pos[keep, 2], dx, bounds, cell)
     if initial is not None:
         level = float(initial["z"].max() + 0.5 * dx)

@@ -19,7 +19,7 @@ from ..analysis.lammps_output import read_ave_time
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
-from ..analysis.surface import height_map, isolated_crater_metrics_3d
+from ..analysis.surface import height_map, isolated_crater_metrics_3d, scan_limits, top_face_edges
 from ..analysis.tumbling import tumbling
 from ..atomic import write_text_atomic
 from ..inputs.render import render_to
@@ -73,7 +73,11 @@ def analyze(run_dir: Path) -> dict:
     original = float(initial[:, 4].max() + 0.5 * dx)
     lx, ly, _ = spec.target_size()
     kept = final[~removed]
-    xc, yc, zmap = height_map(kept[:, 2], kept[:, 3], kept[:, 4], dx, (-0.5 * lx, 0.5 * lx, -0.5 * ly, 0.5 * ly))
+    # the map covers the top face as it stands at the end (its free sides may have drawn in)
+    edges = top_face_edges(initial[:, 0].astype(int), initial[:, 2:5], dx)
+    (x0, x1), (y0, y1) = scan_limits(edges, kept[:, 0].astype(int), kept[:, 2:5], dx,
+                                     [(-0.5 * lx, 0.5 * lx), (-0.5 * ly, 0.5 * ly)])
+    xc, yc, zmap = height_map(kept[:, 2], kept[:, 3], kept[:, 4], dx, (x0, x1, y0, y1))
     m = isolated_crater_metrics_3d(zmap, original, dx, tolerance=0.02 * dx)
     v_in, v_out = traj[0][6:9], traj[-1][6:9]
     # spin about y, the axis normal to the flight plane x-z; with z up, +y spin rolls forward

@@ -20,7 +20,8 @@ from ..analysis.erodents import COL, impact_states, read_trajectories, run_erode
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.roughness import profile_roughness
 from ..analysis.store import write_results
-from ..analysis.surface import bridge_slits, crater_metrics_2d, far_field_level, surface_profile
+from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, scan_limits, surface_profile,
+                                top_face_edges)
 from ..spec.materials import target_material
 from . import sequence
 from .rundir import write_json_atomic
@@ -78,15 +79,21 @@ def dominant_mechanism(fragments: list[dict]) -> str:
     return MECHANISM_NAMES[max(mass, key=mass.get)]
 
 
-def group_craters(st: list[Stage], anchor_ids, dx: float, half_width: float, thickness: float) -> list[dict]:
+def group_craters(st: list[Stage], anchor_ids, top_edges, dx: float, half_width: float, thickness: float
+                  ) -> list[dict]:
     """Per launch group: the crater it added to the surface (erosim.analysis.impact_craters),
-    both profiles without detached material."""
+    both profiles without detached material, on the cells of the top face that both frames
+    cover (``top_edges`` from :func:`erosim.analysis.surface.top_face_edges`)."""
     out = []
     attached_before = np.ones(len(st[0].ids), bool)
     for stage in st:
         anchors = np.isin(stage.ids, anchor_ids)
         gone, _ = detached(stage.after, stage.damage_after, anchors, dx)
-        m = impact_crater(stage.before[attached_before], stage.after[~gone], dx, -half_width, half_width)
+        [(lo_b, hi_b)] = scan_limits(top_edges, stage.ids[attached_before], stage.before[attached_before], dx,
+                                     [(-half_width, half_width)])
+        [(lo_a, hi_a)] = scan_limits(top_edges, stage.ids[~gone], stage.after[~gone], dx,
+                                     [(-half_width, half_width)])
+        m = impact_crater(stage.before[attached_before], stage.after[~gone], dx, max(lo_b, lo_a), min(hi_b, hi_a))
         out.append({"group_crater_depth_um": 1e6 * m["depth"], "group_lip_um": 1e6 * m["lip_height"],
                     "group_crater_volume_mm3": 1e9 * m["crater_area"] * thickness,
                     "group_pileup_volume_mm3": 1e9 * m["pileup_area"] * thickness,
@@ -106,6 +113,7 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     y_init = initial["y"]
     original = float(y_init.max() + 0.5 * dx)
     anchor_ids = held_base_ids(initial["id"], y_init, dx).astype(int)
+    top_edges = top_face_edges(initial["id"].astype(int), initial.stack("x", "y"), dx)
     trajectories = read_trajectories(trajectory_files(run_dir))
     shapes = run_erodent_shapes(run_dir)
     st = stages(run_dir, spec, trajectories)
@@ -113,7 +121,7 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         raise RuntimeError(f"{run_dir}: no launch group is complete yet (see lammps.out)")
     # 2D trajectories are per unit thickness; fragments per unit thickness too, then x thickness
     fragments = attribute(st, trajectories, shapes, anchor_ids, dx, original, particle_mass)
-    craters = group_craters(st, anchor_ids, dx, 0.5 * spec.target_size()[0], s.thickness_m)
+    craters = group_craters(st, anchor_ids, top_edges, dx, 0.5 * spec.target_size()[0], s.thickness_m)
     impacts = []
     not_launched = []
     stopped = sequence.held_back(run_dir)
@@ -147,7 +155,9 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     last = read_frame(run_dir / f"target_group_{st[-1].group}.dump", list(COLUMNS))
     gone, _ = detached(last.stack("x", "y"), last["d_sph_D"], np.isin(last["id"].astype(int), anchor_ids), dx)
     half = 0.5 * spec.target_size()[0]
-    centres, profile = surface_profile(last["x"][~gone], last["y"][~gone], dx, -half, half)
+    [(x_lo, x_hi)] = scan_limits(top_edges, last["id"][~gone].astype(int), last.stack("x", "y")[~gone], dx,
+                                 [(-half, half)])
+    centres, profile = surface_profile(last["x"][~gone], last["y"][~gone], dx, x_lo, x_hi)
     profile, slits = bridge_slits(profile, dx)
     level = far_field_level(centres, profile)
     metrics = crater_metrics_2d(centres, profile, level, tolerance=0.02 * dx)

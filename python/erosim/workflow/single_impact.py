@@ -18,7 +18,8 @@ from ..analysis.lammps_output import memory_mb as memory_mb_of, mpi_ranks, read_
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
-from ..analysis.surface import bridge_slits, crater_metrics_2d, far_field_level, surface_profile
+from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, scan_limits, surface_profile,
+                                top_face_edges)
 from ..analysis.tumbling import tumbling
 from ..atomic import atomic_path
 from ..inputs.render import render, render_to
@@ -228,9 +229,12 @@ def analyze(run_dir: Path) -> dict:
     removed_count = int(removed.sum())
     original = float(initial[:, 3].max() + 0.5 * dx)
     half = 0.5 * spec.target_size()[0]
-    # the profilometer sees the target after detached material (chips, fragments) has left
+    # the profilometer sees the target after detached material (chips, fragments) has left,
+    # over its top face as it stands at the end
     kept = final[~removed]
-    centres, profile = surface_profile(kept[:, 2], kept[:, 3], dx, -half, half)
+    edges = top_face_edges(initial[:, 0].astype(int), initial[:, 2:4], dx)
+    [(x_lo, x_hi)] = scan_limits(edges, kept[:, 0].astype(int), kept[:, 2:4], dx, [(-half, half)])
+    centres, profile = surface_profile(kept[:, 2], kept[:, 3], dx, x_lo, x_hi)
     profile, slits = bridge_slits(profile, dx)
     # level on the undisturbed far field, as a profilometer scan is levelled
     surface = far_field_level(centres, profile)
