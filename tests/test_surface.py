@@ -96,7 +96,7 @@ def test_side_faces_drawn_in_are_not_read_as_a_deep_crater():
     c, p = surface_profile(moved[keep], y[keep], dx, -10.0, 10.0)
     assert crater_metrics_2d(c, p, 0.0)["depth"] == pytest.approx(6.0)     # the fault
     [(lo, hi)] = scan_limits(edges, ids[keep], np.c_[moved, y][keep], dx, [(-10.0, 10.0)])
-    assert (lo, hi) == (pytest.approx(-8.8), pytest.approx(8.5))
+    assert (lo, hi) == (pytest.approx(-9.0), pytest.approx(9.0))      # the innermost edge particles: -8.3, 8.0
     c, p = surface_profile(moved[keep], y[keep], dx, lo, hi)
     m = crater_metrics_2d(c, p, 0.0)
     assert m["depth"] == pytest.approx(2.0)

@@ -12,6 +12,8 @@ neighbours; cells beyond the outermost particles stay NaN.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -85,22 +87,27 @@ def top_face_edges(ids: np.ndarray, positions: np.ndarray, spacing: float) -> li
 
 
 def scan_limits(edges: list[tuple[np.ndarray, np.ndarray]], ids: np.ndarray, positions: np.ndarray,
-                spacing: float, default: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Per horizontal axis, the limits of a scan over the top face as it stands in this frame.
+                spacing: float, default: list[tuple[float, float]], cell: float | None = None
+                ) -> list[tuple[float, float]]:
+    """Per horizontal axis, the limits of a scan over the top face as it stands in this frame,
+    on the cells (of width ``cell``, default the spacing) of the `default` grid.
 
-    The scan runs from half a spacing outside the innermost of the low-side edge particles
-    (:func:`top_face_edges`) to half a spacing outside the innermost of the high-side ones, so
-    its outermost cells sit on the top face.  A side face that has drawn in (the target's free
-    sides move under the impact's waves, by more than a spacing on fine lattices) then leaves no
-    outermost cell whose only material is the held base far below, which would read as the
-    deepest point of the surface.  Edge particles not in the frame (removed) are ignored; an
-    axis with none left keeps its `default` limits."""
+    The scan's outermost cells are the grid cells whose centres lie within half a cell of the
+    innermost of the low-side and of the high-side edge particles (:func:`top_face_edges`), so
+    that they sit on the top face.  A side face that has drawn in (the target's free sides move
+    under the impact's waves, by more than a spacing on fine lattices) then leaves no outermost
+    cell whose only material is the held base far below, which would read as the deepest point
+    of the surface.  The cells stay those of the `default` grid, so that a profile is sampled at
+    the same places with or without the trimming.  Edge particles not in the frame (removed) are
+    ignored; an axis with none left keeps its `default` limits."""
     ids, positions = np.asarray(ids), np.asarray(positions, dtype=float)
+    cell = cell or spacing
     out = []
     for axis, ((low, high), (lo, hi)) in enumerate(zip(edges, default)):
         at_low, at_high = positions[np.isin(ids, low), axis], positions[np.isin(ids, high), axis]
-        out.append((float(at_low.max()) - 0.5 * spacing if len(at_low) else lo,
-                    float(at_high.min()) + 0.5 * spacing if len(at_high) else hi))
+        start = lo + cell * math.floor((float(at_low.max()) - 0.5 * spacing - lo) / cell + 0.5) if len(at_low) else lo
+        end = lo + cell * math.floor((float(at_high.min()) + 0.5 * spacing - lo) / cell + 0.5) if len(at_high) else hi
+        out.append((start, end))
     return out
 
 

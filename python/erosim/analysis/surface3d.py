@@ -35,7 +35,7 @@ def analyze_frame(final: DumpFrame, spacing: float, initial: DumpFrame | None = 
               float(ref["y"].min() - 0.5 * dx), float(ref["y"].max() + 0.5 * dx))
     if initial is not None:     # the map covers the top face as it stands (its sides may have drawn in)
         edges = top_face_edges(initial["id"], initial.stack("x", "y", "z"), dx)
-        (x0, x1), (y0, y1) = scan_limits(edges, final["id"][keep], pos[keep], dx, [bounds[:2], bounds[2:]])
+        (x0, x1), (y0, y1) = scan_limits(edges, final["id"][keep], pos[keep], dx, [bounds[:2], bounds[2:]], cell)
         bounds = (x0, x1, y0, y1)
     xc, yc, zmap = height_map(pos[keep, 0], pos[keep, 1], pos[keep, 2], dx, bounds, cell)
     if initial is not None:
