@@ -69,6 +69,8 @@ def test_labels_name_the_rung():
         "SPH 3D slice (4 layers), 60 um, johnson_cook rate"
     assert rung_label({"dimension": 2, "spacing_um": 20.0, "artificial_stress": 0.3}) == \
         "SPH 2D, 20 um, artificial stress 0.3"
+    assert rung_label({"dimension": 3, "out_of_plane": "free", "slice_layers": None, "spacing_um": 120.0}) == \
+        "SPH full 3D, 120 um"
 
 
 def _fidelity_table(tmp_path, cases, reports):

@@ -38,3 +38,17 @@ def test_a_slice_layer_stands_for_its_share_of_the_column():
     density = flat.material().density
     assert flat.represented_particle_mass_kg() == pytest.approx(density * 20e-6 ** 2 * 3.2e-3, rel=1e-12)
     assert 4 * layered.represented_particle_mass_kg() == pytest.approx(flat.represented_particle_mass_kg(), rel=1e-12)
+
+
+def test_a_full_3d_particle_is_its_own_cube_and_its_target_reaches_beyond_the_prism():
+    """In full 3D (out_of_plane free) a particle is a dx^3 cube of the target, and the target's
+    length along z is the prism's 3.2 mm plus the margin each side, in whole pairs of spacings
+    (0.5 mm at 20 um: 4.2 mm); the option is refused in 2D and the margin on a periodic slice."""
+    full = impact_for_case(8, spacing_m=20e-6, dimension=3, out_of_plane="free", end_margin_m=0.5e-3)
+    assert full.represented_particle_mass_kg() == pytest.approx(full.material().density * 20e-6 ** 3, rel=1e-12)
+    assert full.target_length_z() == pytest.approx(4.2e-3, rel=1e-12)
+    assert full.template_values()["OUT_OF_PLANE"] == "free"
+    with pytest.raises(ValueError, match="out_of_plane 'free' needs dimension 3"):
+        impact_for_case(8, spacing_m=20e-6, out_of_plane="free")
+    with pytest.raises(ValueError, match="end_margin_m applies to out_of_plane 'free' only"):
+        impact_for_case(8, spacing_m=20e-6, dimension=3, end_margin_m=0.5e-3)

@@ -94,3 +94,35 @@ def test_a_thin_3d_slice_stays_in_plane_and_conserves_energy(tmp_path):
     assert s["energy_drift_percent"] < 1.0
     assert s["depth_um"] > 0.0 and s["rebound_angle_deg"] == pytest.approx(90.0, abs=0.01)
     assert "dimension 3" in (run_dir / "in.lammps").read_text()
+
+
+def test_a_whole_prism_in_full_3d_cuts_a_trench_as_long_as_itself(tmp_path):
+    """A small square prism (1.2 mm diagonal, 0.8 mm thick) at 150 m/s, normal incidence, in full
+    3D at 100 um (out_of_plane free: free end faces, 0.5 mm of target beyond each).  The impact
+    is symmetric about z = 0, so the erodent keeps vz = 0 and turns about no axis; the total
+    energy stays within 2 %; and the crater is a trench as long as the prism, to two spacings,
+    nowhere shallower than in its mid-section (the depth is the largest over the sections, the
+    middle one among them)."""
+    from erosim.spec.rhomboid import RhomboidImpact
+
+    dx, thickness, v0 = 100e-6, 0.8e-3, 150.0
+    spec = RhomboidImpact(long_diagonal_m=1.2e-3, thickness_m=thickness, speed_mps=v0, spacing_m=dx,
+                          target_width_m=4e-3, target_depth_m=2e-3, dimension=3, out_of_plane="free",
+                          end_margin_m=0.5e-3)
+    run_dir = tmp_path / "prism"
+    run_dir.mkdir()
+    single_impact.prepare(spec, run_dir)
+    text = (run_dir / "in.lammps").read_text()
+    assert "boundary s s s" in text and "variable T index 0.0008" in text
+    single_impact.run(run_dir, nprocs=1, progress=False)
+    s = single_impact.analyze(run_dir)
+    traj = np.loadtxt(run_dir / "erodent.txt")
+    assert np.max(np.abs(traj[:, 8])) < 1e-6 * v0                          # vz
+    assert np.max(np.abs(traj[:, 9:11])) * 1.2e-3 < 1e-6 * v0             # wx, wy
+    assert traj[-1, 7] > 0.0                                               # it rebounds
+    assert s["energy_drift_percent"] < 2.0
+    # a crater (half a spacing: the flat far field reads within 2 um), deepest not in the middle
+    assert s["depth_um"] > 0.5e6 * dx and s["depth_um"] >= s["depth_mid_section_um"] > 0.0
+    assert s["lip_um"] >= s["lip_mid_section_um"]
+    assert abs(s["crater_length_um"] - 1e6 * thickness) <= 2e6 * dx
+    assert s["crater_volume_mm3"] > 0.0

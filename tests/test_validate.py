@@ -94,11 +94,11 @@ def test_a_failed_row_is_recorded_and_the_others_are_kept(tmp_path, monkeypatch,
     assert "point 2 failed (lmp exited with status 1)" in capsys.readouterr().err
 
 
-def _record_artificial_stress(run_dir, case, spacing_um, nprocs, dimension, slice_layers, rate_model, eps, continued=False):
+def _record_artificial_stress(run_dir, case, rung, nprocs, continued=False):
     """Stands in for a run (in the worker process): writes the epsilon the run's input would get."""
     from erosim.cli.validate import _spec
 
-    eps_in = _spec(case, spacing_um, dimension, slice_layers, rate_model, eps).template_values()["AS_EPS"]
+    eps_in = _spec(case, rung).template_values()["AS_EPS"]
     (Path(run_dir) / "as_eps.txt").write_text(repr(eps_in))
     return _run_or_fail(run_dir, case)
 
@@ -121,6 +121,10 @@ def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monke
     assert cli(["validate", "rhomboid", str(cases), "--artificial-stress", "1.5", "-o", str(tmp_path / "bad.json"),
                 "--out", str(tmp_path / "runs"), "--workers", "1"]) != 0
     assert "--artificial-stress 1.5: must lie in [0, 1]" in capsys.readouterr().err
+    assert not (tmp_path / "bad.json").exists()
+    assert cli(["validate", "rhomboid", str(cases), "--out-of-plane", "free", "-o", str(tmp_path / "bad.json"),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) != 0
+    assert "--out-of-plane free: needs --dimension 3 (got 2)" in capsys.readouterr().err
     assert not (tmp_path / "bad.json").exists()
 
 

@@ -34,6 +34,9 @@ erodents launched in it and its time window.  For each stage:
      no "ahead": material failing at a lip crest is ``other``, not a chip.
    * ``other``: none of these (e.g. spall from below the crater); reported, not guessed.
 
+Positions are (n, 2), or (n, 3) with z out of the flight plane for a prism in full 3D: removal
+links particles in space, the rules read x and y (the prism's outline is the same along z).
+
 Positions before a stage are those of the dump written when the previous group ended, so the
 rules need no time series of the target, only the per-group dumps and the trajectories.
 """
@@ -159,7 +162,7 @@ def attribute(stages: list[Stage], trajectories: dict[int, np.ndarray], shapes: 
             record = {"group": stage.group, "particles": int(members.sum()),
                       "mass_kg": float(members.sum() * particle_mass), "ids": ids[members].tolist(),
                       "centroid_before_m": p.mean(axis=0).tolist()}
-            record.update(_classify(p, windows, shapes, dx, original_surface, centres, prev_surface))
+            record.update(_classify(p[:, :2], windows, shapes, dx, original_surface, centres, prev_surface))
             fragments.append(record)
     return fragments
 

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .convergence import richardson
-from .validation_report import MODEL_SETTINGS, QUANTITIES, fmt, mape, percent_error, reference_predictions
+from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
+                                reference_predictions)
 
 SENSE_OF_MECHANISM = {"pile-up": "forward", "chip separation": "backward"}
 
@@ -25,7 +26,12 @@ def rung_label(settings: dict) -> str:
     if settings.get("fidelity") == "rigid-plastic":
         return "rigid-plastic 2D"
     dim = settings.get("dimension", 2)
-    where = "SPH 2D" if dim == 2 else f"SPH 3D slice ({settings.get('slice_layers', '?')} layers)"
+    if dim == 2:
+        where = "SPH 2D"
+    elif model_setting(settings, "out_of_plane") == "free":
+        where = "SPH full 3D"
+    else:
+        where = f"SPH 3D slice ({settings.get('slice_layers', '?')} layers)"
     spacing = settings.get("spacing_um")
     rate = settings.get("rate_model")
     text = where + (f", {spacing:g} um" if spacing is not None else "")
@@ -67,7 +73,7 @@ def spacing_ladders(reports: list[dict]) -> list[list[int]]:
         s = rep.get("settings", {})
         if s.get("fidelity", "sph") != "sph" or s.get("spacing_um") is None:
             continue
-        key = tuple(repr(s.get(k)) for k in MODEL_SETTINGS if k != "spacing_um")
+        key = tuple(repr(model_setting(s, k)) for k in MODEL_SETTINGS if k != "spacing_um")
         groups.setdefault(key, {}).setdefault(float(s["spacing_um"]), i)     # the first report of a spacing
     return [[by_h[h] for h in sorted(by_h)] for by_h in groups.values() if len(by_h) >= 3]
 

@@ -243,4 +243,6 @@ def isolated_crater_metrics_3d(surface_map: np.ndarray, surface: float, cell: fl
     return {"depth": float(max(below[i_min], 0.0)), "lip_height": float(above[pile].max(initial=0.0)),
             "crater_volume": float(np.clip(below[crater], 0.0, None).sum() * cell * cell),
             "pileup_volume": float(above[pile].sum() * cell * cell),
-            "crater_area": float(crater.sum() * cell * cell)}
+            "crater_area": float(crater.sum() * cell * cell),
+            # the crater's span along each axis of the map (cells from first to last, times the cell)
+            "crater_extent": [float(np.ptp(i) + 1) * cell if crater.any() else 0.0 for i in np.nonzero(crater)]}

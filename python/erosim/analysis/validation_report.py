@@ -12,8 +12,17 @@ import numpy as np
 QUANTITIES = (("depth_um", "crater depth (um)"), ("lip_um", "lip height (um)"))
 # the settings of a report that define the model its rows ran (a resumed report must share them;
 # reports that differ only in spacing_um form a spacing ladder)
-MODEL_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "rate_model", "artificial_stress",
-                  "thermal_softening", "damage", "friction", "target_materials", "materials_file")
+MODEL_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "out_of_plane", "rate_model",
+                  "artificial_stress", "thermal_softening", "damage", "friction", "target_materials", "materials_file")
+
+
+def model_setting(settings: dict, key: str):
+    """A model setting of a report; reports written before a setting existed get its value then
+    (a 3D report without out_of_plane ran a periodic slice)."""
+    value = settings.get(key)
+    if key == "out_of_plane" and value is None and settings.get("dimension") == 3:
+        return "periodic"
+    return value
 
 
 def reference_predictions(cases_csv: str | Path) -> dict[int, dict]:

@@ -104,9 +104,9 @@ class RigidPlasticForward(_Pooled):
 
 
 def _sph_row(run_dir: str, case: dict, spacing_um: float, nprocs: int) -> dict:
-    from ..cli.validate import _run_case
+    from ..cli.validate import SphRung, _run_case
 
-    row = _run_case(run_dir, case, spacing_um, nprocs)
+    row = _run_case(run_dir, case, SphRung(spacing_um), nprocs)
     return {"point": row["point"], "depth_um": row["depth_um"], "lip_um": row["lip_um"],
             "rebound_mps": row["rebound_speed_mps"], "mechanism": row["mechanism"], "cpu_s": row["cpu_s"],
             "run_dir": row["run_dir"]}

@@ -9,9 +9,10 @@ import json
 import math
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.validation_report import MODEL_SETTINGS, mape, percent_error
+from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
 from ..workflow import single_impact
 from ..workflow.rundir import new_run_dir, versions, write_json_atomic
@@ -29,6 +30,9 @@ def add_parser(sub):
     p.add_argument("--dimension", type=int, choices=[2, 3], default=2,
                    help="2: plane strain; 3: a thin 3D slice periodic along z (the reference study's model)")
     p.add_argument("--slice-layers", type=int, default=4, help="particle layers across the 3D slice")
+    p.add_argument("--out-of-plane", choices=["periodic", "free"], default="periodic",
+                   help="with --dimension 3: periodic, a thin slice (plane strain); free, the particle's whole "
+                        "thickness with free end faces on a target 4 crater scales longer each side (full 3D)")
     p.add_argument("--rate-model", choices=["reference", "cowper_symonds", "johnson_cook", "none"], default="reference",
                    help="reference: Cowper-Symonds where the material has it (the reference study's choice), "
                         "else the Johnson-Cook rate term")
@@ -116,34 +120,57 @@ def apply_materials(cases: list[dict], materials: str | None, target_name: str |
     return out
 
 
-def _spec(case: dict, spacing_um: float, dimension: int = 2, slice_layers: int = 4,
-          rate_model: str = "reference", artificial_stress: float = 0.0) -> RhomboidImpact:
+@dataclass(frozen=True)
+class SphRung:
+    """The SPH model every row of a validation runs (the command line's model options)."""
+
+    spacing_um: float
+    dimension: int = 2
+    slice_layers: int = 4
+    out_of_plane: str = "periodic"        # 3D: periodic slice, or the whole thickness ("free")
+    rate_model: str = "reference"
+    artificial_stress: float = 0.0
+
+    @classmethod
+    def from_args(cls, args) -> "SphRung":
+        return cls(args.spacing_um, args.dimension, args.slice_layers, getattr(args, "out_of_plane", "periodic"),
+                   args.rate_model, getattr(args, "artificial_stress", 0.0))
+
+    def settings(self) -> dict:
+        """The report's settings of the model (None where they do not apply)."""
+        return {"spacing_um": self.spacing_um, "dimension": self.dimension,
+                "slice_layers": self.slice_layers if self.dimension == 3 and self.out_of_plane == "periodic" else None,
+                "out_of_plane": self.out_of_plane if self.dimension == 3 else None,
+                "rate_model": self.rate_model, "artificial_stress": self.artificial_stress}
+
+
+def _spec(case: dict, rung: SphRung) -> RhomboidImpact:
     """The reference settings (Cowper-Symonds, thermal softening, JC damage, mu = 0.1), falling
     back to the JC rate term and no damage for materials without those data (OFHC copper)."""
     from ..spec.materials import material_file, rigid_material, target_material
 
     m = target_material(case["target"], material_file(case["target"], case.get("materials_file")))
+    rate_model = rung.rate_model
     if rate_model == "reference":
         rate_model = "cowper_symonds" if m.cowper_symonds else "johnson_cook"
     return RhomboidImpact(materials_file=case.get("materials_file"), rate_model=rate_model,
-                          damage=m.johnson_cook_failure is not None,angularity_deg=case["angularity_deg"], long_diagonal_m=1e-3 * case["h_mm"],
+                          damage=m.johnson_cook_failure is not None, angularity_deg=case["angularity_deg"],
+                          long_diagonal_m=1e-3 * case["h_mm"],
                           thickness_m=1e-3 * case["thickness_mm"], speed_mps=case["v_mps"],
                           alpha_deg=case["alpha_deg"], theta_deg=case["theta_deg"],
                           erodent_density=rigid_material(case["erodent"]).density, target_material=case["target"],
-                          spacing_m=1e-6 * spacing_um, dimension=dimension, slice_layers=slice_layers,
-                          artificial_stress=artificial_stress)
+                          spacing_m=1e-6 * rung.spacing_um, dimension=rung.dimension, slice_layers=rung.slice_layers,
+                          out_of_plane=rung.out_of_plane, artificial_stress=rung.artificial_stress)
 
 
-def _run_case(run_dir: str, case: dict, spacing_um: float, nprocs: int, dimension: int = 2,
-              slice_layers: int = 4, rate_model: str = "reference", artificial_stress: float = 0.0,
-              continued: bool = False) -> dict:
+def _run_case(run_dir: str, case: dict, rung: SphRung, nprocs: int, continued: bool = False) -> dict:
     """Run one row into run_dir and analyse it; continued: run_dir holds this row's unfinished
     run (continuable_run_dir), which goes on from its newest checkpoint, or is only analysed
     where its LAMMPS run had finished."""
     run_dir = Path(run_dir)
     t0 = time.process_time()
     if not continued:
-        single_impact.prepare(_spec(case, spacing_um, dimension, slice_layers, rate_model, artificial_stress), run_dir)
+        single_impact.prepare(_spec(case, rung), run_dir)
         wall = single_impact.run(run_dir, nprocs=nprocs, progress=False)
     elif single_impact.lammps_finished(run_dir) is None:
         wall, how = single_impact.resume(run_dir, nprocs=nprocs, progress=False)
@@ -205,15 +232,14 @@ def main(args) -> int:
             raise ValueError(f"{', '.join(given)}: for the SPH rungs only; the rigid-plastic rung runs every row "
                              "in about a second")
         return _main_rigid_plastic(args, cases)
-    eps = getattr(args, "artificial_stress", 0.0)
-    if not 0.0 <= eps <= 1.0:
-        raise ValueError(f"--artificial-stress {eps}: must lie in [0, 1] (0: off)")
+    rung = SphRung.from_args(args)
+    if not 0.0 <= rung.artificial_stress <= 1.0:
+        raise ValueError(f"--artificial-stress {rung.artificial_stress}: must lie in [0, 1] (0: off)")
+    if rung.out_of_plane == "free" and rung.dimension != 3:
+        raise ValueError(f"--out-of-plane free: needs --dimension 3 (got {rung.dimension}): 2D is plane strain")
     for case in cases:
-        _spec(case, args.spacing_um, args.dimension, args.slice_layers, args.rate_model,
-              eps).template_values()  # all valid first
-    settings = {"fidelity": "sph", "spacing_um": args.spacing_um, "dimension": args.dimension,
-                "slice_layers": args.slice_layers if args.dimension == 3 else None,
-                "rate_model": args.rate_model, "artificial_stress": eps,
+        _spec(case, rung).template_values()  # all valid first
+    settings = {"fidelity": "sph", **rung.settings(),
                 "thermal_softening": True, "damage": True,
                 "friction": 0.1, "cases": str(args.cases), "versions": versions(),
                 **_material_settings(cases)}
@@ -255,7 +281,7 @@ def main(args) -> int:
     if todo:
         for case in todo:
             point = int(case["point"])
-            spec = _spec(case, args.spacing_um, args.dimension, args.slice_layers, args.rate_model, eps)
+            spec = _spec(case, rung)
             if (found := continuable_run_dir(unfinished.get(point), spec)) is not None:
                 dirs[point] = found
                 continued.add(point)
@@ -270,8 +296,8 @@ def main(args) -> int:
         # directory, from which --resume REPORT goes on
         write_json_atomic(args.output, assemble("not run: still running when this report was written"))
         with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-            futures = {pool.submit(_run_case, str(dirs[int(c["point"])]), c, args.spacing_um, args.np, args.dimension,
-                                   args.slice_layers, args.rate_model, eps, int(c["point"]) in continued): c
+            futures = {pool.submit(_run_case, str(dirs[int(c["point"])]), c, rung, args.np,
+                                   int(c["point"]) in continued): c
                        for c in todo}
             for fut in as_completed(futures):
                 case = futures[fut]
@@ -329,9 +355,10 @@ def resumed_rows(old: dict, report_path: str | Path, settings: dict, cases: list
     it keeps the versions it ran with under ``versions``."""
     old_settings, old_rows = old["settings"], old["rows"]
     for key in RESUME_SETTINGS:
-        if old_settings.get(key) != settings.get(key):
-            raise ValueError(f"--resume {report_path}: setting '{key}' is {old_settings.get(key)!r} there but "
-                             f"{settings.get(key)!r} here; rerun without --resume, or with the same settings")
+        if model_setting(old_settings, key) != model_setting(settings, key):
+            raise ValueError(f"--resume {report_path}: setting '{key}' is {model_setting(old_settings, key)!r} there "
+                             f"but {model_setting(settings, key)!r} here; rerun without --resume, or with the same "
+                             "settings")
     by_point = {int(c["point"]): c for c in cases}
     old_cases = {}
     try:

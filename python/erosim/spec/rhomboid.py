@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .target_physics import DEFAULT_KERNEL, Kernel, TargetPhysics
 DATA = Path(__file__).resolve().parents[3] / "data"
@@ -50,6 +50,25 @@ class RhomboidImpact(TargetPhysics):
     dump_every: int = Field(2000, ge=1, le=10**9)
     dimension: Literal[2, 3] = Field(2, description="2: plane strain; 3: a thin 3D slice, periodic along z")
     slice_layers: int = Field(4, ge=1, le=256, description="particle layers across the 3D slice")
+    out_of_plane: Literal["periodic", "free"] = Field(
+        "periodic", description="3D only: 'periodic', a thin slice periodic along z (plane strain); 'free', the "
+                                "particle's whole thickness on a target reaching end_margin_m beyond each end face")
+    end_margin_m: float | None = Field(None, gt=0.0, le=0.1,
+                                       description="3D free: target beyond each end face; None: 4 crater scales")
+
+    @model_validator(mode="after")
+    def _out_of_plane_needs_3d(self):
+        if self.out_of_plane == "free" and self.dimension != 3:
+            raise ValueError(f"out_of_plane 'free' needs dimension 3 (got dimension {self.dimension}): a 2D "
+                             "target is plane strain")
+        if self.end_margin_m is not None and self.out_of_plane != "free":
+            raise ValueError("end_margin_m applies to out_of_plane 'free' only (a periodic slice has no ends)")
+        return self
+
+    @property
+    def whole_thickness(self) -> bool:
+        """A full 3D run: the particle's whole thickness, free end faces, on a target beyond them."""
+        return self.dimension == 3 and self.out_of_plane == "free"
 
     def template_name(self) -> str:
         return "rhomboid_2d.lmp.j2" if self.dimension == 2 else "rhomboid_slice_3d.lmp.j2"
@@ -63,8 +82,20 @@ class RhomboidImpact(TargetPhysics):
     def represented_particle_mass_kg(self) -> float:
         """Target mass one SPH particle stands for across the rhomboid's thickness: a 2D particle
         is a column dx x dx x thickness; a 3D slice shares that column among its layers."""
+        if self.whole_thickness:
+            return self.material().density * self.spacing_m ** 3
         layers = self.slice_layers if self.dimension == 3 else 1
         return self.material().density * self.spacing_m ** 2 * self.thickness_m / layers
+
+    def target_length_z(self) -> float:
+        """Out-of-plane length of a 3D target: the slice's layers, or (whole thickness) the
+        particle's thickness plus end_margin_m (default four crater scales) beyond each end
+        face, in an even number of spacings so that layers sit symmetrically about z = 0."""
+        if not self.whole_thickness:
+            return self.slice_layers * self.spacing_m
+        margin = self.end_margin_m if self.end_margin_m is not None else 4.0 * self.crater_scale()
+        dx = self.spacing_m
+        return 2.0 * dx * math.ceil((0.5 * self.thickness_m + margin) / dx - 1e-9)
 
     def crater_scale(self) -> float:
         """Length scale of the crater from the kinetic energy: the energy a dynamic hardness of
@@ -127,7 +158,8 @@ class RhomboidImpact(TargetPhysics):
             "AS_EPS": self.artificial_stress, "KERNEL": self.kernel, "KFAC": self.stiffness_factor,
             "ETOL": self.energy_tolerance,
             "CLUMP": self.clump_fraction, "DTFIX": self.fixed_time_step(), "CFL_LIMIT": self.cfl_limit,
-            **({"LZ": self.slice_layers * self.spacing_m} if self.dimension == 3 else {}),
+            **({"LZ": self.target_length_z(), "OUT_OF_PLANE": self.out_of_plane, "T": self.thickness_m}
+               if self.dimension == 3 else {}),
             "CHECKPOINT": int(checkpoint_steps), "PART": int(part), "RESTART": restart_file, "E0REF": initial_energy,
         }
 

@@ -21,14 +21,17 @@ def single_impact_fragments(run_dir: Path, spec) -> dict:
     classified like a sequence's; summary entries plus fragments.json."""
     run_dir = Path(run_dir)
     dx = spec.spacing_m
-    initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y"])
-    final = read_frame(run_dir / "target_final.dump", list(COLUMNS))
+    # full 3D: removal links particles in space; the rules read x, y (erosim.analysis.attribution)
+    space = ("z",) if getattr(spec, "whole_thickness", False) else ()
+    initial = read_frame(run_dir / "target_initial.dump", ["id", "x", "y", *space])
+    final = read_frame(run_dir / "target_final.dump", [*COLUMNS, *space])
     ids = initial["id"].astype(int)
     if not np.array_equal(final["id"].astype(int), ids):
         raise ValueError(f"{run_dir}: target_final.dump holds other particle ids than target_initial.dump")
     trajectories = read_trajectories(trajectory_files(run_dir))
     t_end = float(max(rows[-1, COL["time"]] for rows in trajectories.values()))
-    stage = Stage(1, ids, initial.stack("x", "y"), final.stack("x", "y"), final["d_sph_D"], (1,), 0.0, t_end)
+    stage = Stage(1, ids, initial.stack("x", "y", *space), final.stack("x", "y", *space), final["d_sph_D"], (1,),
+                  0.0, t_end)
     mass = spec.represented_particle_mass_kg()
     anchors = held_base_ids(ids, initial["y"], dx)
     fragments = attribute([stage], trajectories, run_erodent_shapes(run_dir), anchors, dx,

@@ -18,8 +18,8 @@ from ..analysis.lammps_output import memory_mb as memory_mb_of, mpi_ranks, read_
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
-from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, scan_limits, surface_profile,
-                                top_face_edges)
+from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, height_map,
+                                isolated_crater_metrics_3d, scan_limits, surface_profile, top_face_edges)
 from ..analysis.tumbling import tumbling
 from ..atomic import atomic_path
 from ..inputs.render import render, render_to
@@ -225,31 +225,50 @@ def analyze(run_dir: Path) -> dict:
     final = read_dump(run_dir / "target_final.dump")
     traj = _trajectory(run_dir)
     base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 3], dx)
-    removed, _ = detached(final[:, 2:4], final[:, 8], np.isin(final[:, 0].astype(int), base_ids), dx)
+    # a slice's layers stand for the same section (removal links them in x, y); in full 3D the
+    # links run in space (x, y, z: the last column of the dumps)
+    removal_columns = [2, 3, final.shape[1] - 1] if spec.whole_thickness else [2, 3]
+    removed, _ = detached(final[:, removal_columns], final[:, 8], np.isin(final[:, 0].astype(int), base_ids), dx)
     removed_count = int(removed.sum())
     original = float(initial[:, 3].max() + 0.5 * dx)
     half = 0.5 * spec.target_size()[0]
     # the profilometer sees the target after detached material (chips, fragments) has left,
-    # over its top face as it stands at the end
+    # over its top face as it stands at the end; in full 3D along the section through the middle
+    # of the prism's thickness, where the trench is deepest (the line measured across a crater)
     kept = final[~removed]
-    edges = top_face_edges(initial[:, 0].astype(int), initial[:, 2:4], dx)
-    [(x_lo, x_hi)] = scan_limits(edges, kept[:, 0].astype(int), kept[:, 2:4], dx, [(-half, half)])
-    centres, profile = surface_profile(kept[:, 2], kept[:, 3], dx, x_lo, x_hi)
+    section_initial, section = initial, kept
+    if spec.whole_thickness:
+        section_initial = initial[np.abs(initial[:, -1]) < dx]
+        section = kept[np.abs(kept[:, -1]) < dx]
+    edges = top_face_edges(section_initial[:, 0].astype(int), section_initial[:, 2:4], dx)
+    [(x_lo, x_hi)] = scan_limits(edges, section[:, 0].astype(int), section[:, 2:4], dx, [(-half, half)])
+    centres, profile = surface_profile(section[:, 2], section[:, 3], dx, x_lo, x_hi)
     profile, slits = bridge_slits(profile, dx)
     # level on the undisturbed far field, as a profilometer scan is levelled
     surface = far_field_level(centres, profile)
     m = crater_metrics_2d(centres, profile, surface, tolerance=0.02 * dx)
+    # crater and pile-up volumes: the section times the thickness, or (full 3D) the height map
+    crater_volume, pileup_volume = m["crater_area"] * spec.thickness_m, m["pileup_area"] * spec.thickness_m
+    depth, lip, whole = m["depth"], m["lip_height"], {}
+    if spec.whole_thickness:
+        # depth and lip are the largest anywhere (the measured quantities' definition): in full
+        # 3D the trench need not be deepest in its middle; the section's stay beside them
+        whole = _whole_thickness_crater(initial, kept, spec, surface)
+        crater_volume, pileup_volume = whole.pop("crater_volume"), whole.pop("pileup_volume")
+        depth, lip = _deepest_section(initial, kept, spec, surface)
+        whole.update({"depth_mid_section_um": 1e6 * m["depth"], "lip_mid_section_um": 1e6 * m["lip_height"]})
     v_in = traj[0][6:9]
     v_out, w_out = traj[-1][6:9], traj[-1][11]
     turn = tumbling(traj[:, 1], traj[:, 11], np.hypot(traj[:, 16], traj[:, 17]), v_in[0], spec.speed_mps,
                     0.5 * spec.long_diagonal_m)
     rebound_speed = float(math.hypot(v_out[0], v_out[1]))
     summary = {
-        "depth_um": 1e6 * m["depth"],
-        "lip_um": 1e6 * m["lip_height"],
+        "depth_um": 1e6 * depth,
+        "lip_um": 1e6 * lip,
         "crater_area_um2": 1e12 * m["crater_area"],
-        "crater_volume_mm3": 1e9 * m["crater_area"] * spec.thickness_m,
-        "pileup_volume_mm3": 1e9 * m["pileup_area"] * spec.thickness_m,
+        "crater_volume_mm3": 1e9 * crater_volume,
+        "pileup_volume_mm3": 1e9 * pileup_volume,
+        **whole,
         "rebound_speed_mps": rebound_speed,
         "rebound_angle_deg": float(math.degrees(math.atan2(v_out[1], abs(v_out[0])))) if rebound_speed > 0 else None,
         "final_spin_rad_per_s": float(w_out),
@@ -272,15 +291,58 @@ def analyze(run_dir: Path) -> dict:
     if energy:
         summary["energy_drift_percent"] = max_drift_percent(energy["v_etot"])
     summary.update(_removal_by_mechanism(run_dir, spec))
-    crater_mass = spec.material().density * m["crater_area"] * spec.thickness_m
+    crater_mass = spec.material().density * crater_volume
     summary["cutting_fraction"] = cutting_fraction(1e-6 * summary["removed_chip_mg"], crater_mass)
     summary["mechanism"] = crater_mechanism(summary["removal_mechanism"], summary["cutting_fraction"])
     write_results(run_dir / "results.h5", "rhomboid_2d", summary, (centres, profile), surface, traj, energy)
-    _plot(run_dir, centres, profile, surface, final, traj, spec, summary)
+    _plot(run_dir, centres, profile, surface, final[np.abs(final[:, -1]) < dx] if spec.whole_thickness else final,
+          traj, spec, summary)
     _plot_energy(run_dir)
     # last: a summary.json means the whole analysis is done (erosim run --resume relies on it)
     write_json_atomic(run_dir / "summary.json", summary)
     return summary
+
+
+def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> tuple[float, float]:
+    """Depth and lip height (m) of a full 3D run: the largest over the sections x-y through each
+    particle layer along z, each measured as the 2D rungs' profile is (the stylus of
+    erosim.analysis.surface.surface_profile), so that the rungs read a crater by the same rule;
+    the trench need not be deepest in its middle."""
+    dx = spec.spacing_m
+    half = 0.5 * spec.target_size()[0]
+    depth = lip = 0.0
+    for z in np.unique(np.round(initial[:, -1] / dx - 0.5)):
+        centre = (z + 0.5) * dx
+        ini = initial[np.abs(initial[:, -1] - centre) < 0.5 * dx]
+        now = kept[np.abs(kept[:, -1] - centre) < 0.5 * dx]
+        if len(now) < 2:
+            continue
+        edges = top_face_edges(ini[:, 0].astype(int), ini[:, 2:4], dx)
+        [(x_lo, x_hi)] = scan_limits(edges, now[:, 0].astype(int), now[:, 2:4], dx, [(-half, half)])
+        centres, profile = surface_profile(now[:, 2], now[:, 3], dx, x_lo, x_hi)
+        profile, _ = bridge_slits(profile, dx)
+        m = crater_metrics_2d(centres, profile, surface, tolerance=0.02 * dx)
+        depth, lip = max(depth, m["depth"]), max(lip, m["lip_height"])
+    return depth, lip
+
+
+def _whole_thickness_crater(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> dict:
+    """Crater and pile-up volumes (m^3) of a full 3D run from its height map over x and z (the
+    vertical is y), against the section's far-field level; and the crater's length along z,
+    the trench's (um)."""
+    dx = spec.spacing_m
+    half_x, half_z = 0.5 * spec.target_size()[0], 0.5 * spec.target_length_z()
+
+    def columns(rows: np.ndarray) -> np.ndarray:      # x, z (the dumps' last column), then y, the vertical
+        return rows[:, [2, rows.shape[1] - 1, 3]]
+
+    edges = top_face_edges(initial[:, 0].astype(int), columns(initial), dx)
+    (x0, x1), (z0, z1) = scan_limits(edges, kept[:, 0].astype(int), columns(kept), dx,
+                                     [(-half_x, half_x), (-half_z, half_z)])
+    _, _, heights = height_map(kept[:, 2], kept[:, -1], kept[:, 3], dx, (x0, x1, z0, z1))
+    m = isolated_crater_metrics_3d(heights, surface, dx, tolerance=0.02 * dx)
+    return {"crater_volume": m["crater_volume"], "pileup_volume": m["pileup_volume"],
+            "crater_length_um": 1e6 * m["crater_extent"][1]}
 
 
 def _trajectory(run_dir: Path) -> np.ndarray:
