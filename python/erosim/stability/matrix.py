@@ -77,6 +77,12 @@ def full_matrix() -> list[Case]:
     cases.append(Case("sequence6_v45_a90", "many impacts", {"speed_mps": 45.0},
                       sequence={"n_erodents": 6, "group_size": 2, "impact_width_m": 3e-3, "seed": 7},
                       axes={"erodents": 6}))
+    # two erodents of one group in line (100 um impact width): the second meets the first as it
+    # rebounds, the stiff erodent-erodent contact that runs in substeps (docs/fix_erodent.md)
+    for v in (45.0, 150.0):
+        cases.append(Case(f"pair_v{v:g}", "erodent collisions", {"speed_mps": v},
+                          sequence={"n_erodents": 2, "group_size": 2, "impact_width_m": 1e-4, "seed": 3},
+                          axes={"speed_mps": v}))
     return cases
 
 
