@@ -16,7 +16,7 @@ TEST_WORKERS ?= $(JOBS)
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
   speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table \
-  erosion-rate-3d fidelity-rows-fine
+  erosion-rate-3d fidelity-rows-fine fidelity-rows-3d
 
 install: $(STAMP) plugin
 
@@ -112,6 +112,17 @@ fidelity-rows-fine: install
 	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FINE_SPACING) \
 	  --artificial-stress 0.3 --workers $(JOBS) --out runs/validation $(if $(RESUME),--resume $(RESUME)) \
 	  -o docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json
+
+# the full 3D rung: the whole prism (free end faces) at FULL3D_SPACING, two ranks a row, about
+# 75 CPU min a row at 120 um (185 000 particles for row 2); POINTS= a comma list of rows, RESUME=
+# an earlier report of the rung (its rows kept, a killed row goes on from its checkpoint)
+FULL3D_SPACING ?= 120
+POINTS ?=
+fidelity-rows-3d: install
+	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FULL3D_SPACING) \
+	  --dimension 3 --out-of-plane free --np 2 --workers 1 --out runs/validation \
+	  $(if $(RESUME),--resume $(RESUME)) $(if $(POINTS),--points $(POINTS)) \
+	  -o docs/validation_rhomboid_full3d_$(FULL3D_SPACING)um.json
 
 # docs/fidelity_table.md: every rung's errors, mechanisms, tumbling and cost on the validation
 # rows, assembled from the validate reports in docs/ (it runs nothing)

@@ -233,8 +233,8 @@ def analyze(run_dir: Path) -> dict:
     original = float(initial[:, 3].max() + 0.5 * dx)
     half = 0.5 * spec.target_size()[0]
     # the profilometer sees the target after detached material (chips, fragments) has left,
-    # over its top face as it stands at the end; in full 3D along the section through the middle
-    # of the prism's thickness, where the trench is deepest (the line measured across a crater)
+    # over its top face as it stands at the end; in full 3D the profile, its level and the
+    # crater area are those of the middle section (the two layers about z = 0)
     kept = final[~removed]
     section_initial, section = initial, kept
     if spec.whole_thickness:
