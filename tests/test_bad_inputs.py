@@ -370,6 +370,7 @@ BODY = "fix ero all erodent body 1 density 7800 position 4e-4 4e-4 1e-3 shape bo
     ("radius 5e-5 trajectory 0 t.txt", "trajectory interval = 0 must be >= 1"),
     ("radius 5e-5 erodent_substeps 0", "erodent_substeps = 0 must be in [1, 1000] or auto"),
     ("radius 5e-5 substep_angle 1.5", "substep_angle = 1.5 must be in (0, 1] (radians a substep)"),
+    ("radius 5e-5 up x", "up = x must be y or z (the target's outward normal)"),
     ("radius 5e-5 spring 3", "unknown keyword 'spring'"),
     ("radius", "keyword 'radius' needs 1 value(s)"),
 ])

@@ -69,7 +69,8 @@ static double pair_inverse_mass(const erosim::ErodentBody &a, double ra, const e
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), substeps_given(0),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300),
+    up_axis(domain->dimension == 2 ? 1 : 2), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), substeps_given(0),
     substep_angle(0.1), substeps(1), substeps_used(1), pair_h(0.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
 {
@@ -161,6 +162,15 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
       need(1, key);
       leave_height = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (key == "up") {
+      need(1, key);
+      const std::string axis = arg[iarg + 1];
+      if (axis != "y" && axis != "z")
+        error->all(FLERR, "fix erodent: up = {} must be y or z (the target's outward normal)", axis);
+      if (axis == "z" && domain->dimension == 2)
+        error->all(FLERR, "fix erodent: up = z in a 2D run: the 2D target's outward normal is +y");
+      up_axis = axis == "y" ? 1 : 2;
+      iarg += 2;
     } else if (key == "erodent_contact") {
       need(1, key);
       erodent_contact = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -197,7 +207,7 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     } else {
       error->all(FLERR,
                  "fix erodent: unknown keyword '{}'; allowed: file, body, radius, stiffness, stiffness_factor, "
-                 "damping, friction, slip_velocity, tunnel_depth, leave_height, erodent_contact, erodent_substeps, "
+                 "damping, friction, slip_velocity, tunnel_depth, leave_height, up, erodent_contact, erodent_substeps, "
                  "substep_angle, trajectory, vtk",
                  key);
     }
@@ -463,7 +473,7 @@ void FixErodent::refuse_activation_inside(int e)
 
 /* ----------------------------------------------------------------------
    erodent e has struck the target and left it: active, touched since its activation, out of
-   contact now and moving away from the surface (+y in 2D, +z in 3D); contacts are summed over
+   contact now and moving away from the surface (+y in 2D, keyword up in 3D); contacts are summed over
    the ranks, so every rank decides alike.  With leave_height, one turned away above it before
    touching (by another erodent of its launch group) has left too: it would otherwise hold back
    every later erodent for ever
@@ -472,7 +482,7 @@ void FixErodent::refuse_activation_inside(int e)
 bool FixErodent::has_left(size_t e) const
 {
   const auto &b = bodies[e];
-  const int up = domain->dimension == 2 ? 1 : 2;
+  const int up = up_axis;
   const double v_up = up == 1 ? b.v.y : b.v.z;
   const bool height_set = leave_height_given();
   if (!dyn[e].active || dyn[e].contacts != 0) return false;
@@ -496,16 +506,15 @@ bool FixErodent::has_left(size_t e) const
    another erodent acts on it out of contact) never enters the box, which holds every target
    particle, grown on its non-periodic faces by the erodent's in-plane (3D: full) radius plus
    two contact radii.  So one knocked sideways in flight, off past the target's edge, has left
-   too: it would otherwise hold back every later erodent for ever.  The top face (y in 2D, z in
-   3D) is raised to leave_height plus that radius where this is higher: the surface itself moves
-   (spring-back, pile-up), which is why leave_height exists
+   too: it would otherwise hold back every later erodent for ever.  The top face (along up: y in
+   2D, y or z in 3D) is raised to leave_height plus that radius where this is higher: the surface
+   itself moves (spring-back, pile-up), which is why leave_height exists
 ------------------------------------------------------------------------- */
 
 bool FixErodent::flight_misses_the_target(size_t e) const
 {
   const auto &b = bodies[e];
-  const bool two_d = domain->dimension == 2;
-  const int up = two_d ? 1 : 2;
+  const int up = up_axis;
   const double radius = sample_radius[e];    // of its vertices (2D: in the plane), set in init()
   const double margin = radius + 2.0 * std::max(contact_radius, std::max(reach_rc, 0.0));
   const double x[3] = {b.x.x, b.x.y, b.x.z};
@@ -660,7 +669,7 @@ void FixErodent::compute_contacts()
 {
   const int nbody = static_cast<int>(bodies.size());
   const bool two_d = domain->dimension == 2;
-  const int up = two_d ? 1 : 2;    // the target's outward normal: +y in 2D, +z in 3D
+  const int up = up_axis;    // the target's outward normal: +y in 2D, +y or +z in 3D (keyword up)
   double rc_max = contact_radius;
   if (contact_radius == 0.0)
     for (int i = 0; i < atom->nlocal; i++) rc_max = std::max(rc_max, atom->radius[i]);
@@ -978,7 +987,7 @@ void FixErodent::group_extent(int up, double &bottom, double &top) const
 void FixErodent::stop_if_tunnelling(const std::vector<int> &active, double bottom)
 {
   if (bottom >= 1e300) return;    // no target particles
-  const int up = domain->dimension == 2 ? 1 : 2;
+  const int up = up_axis;
   for (int e : active) {
     const auto &b = bodies[e];
     const double c = up == 1 ? b.x.y : b.x.z;

@@ -60,6 +60,7 @@ class FixErodent : public Fix {
   double slip_velocity;        // regularisation of friction below this sliding speed
   double tunnel_fraction;      // tunnelling stop: depth > r_c + fraction * erodent size (0: off)
   double leave_height;         // has_left: the lowest vertex above this height (-1e300: not asked)
+  int up_axis;                 // the target's outward normal: 1 (+y) or 2 (+z); keyword up, y in 2D
   std::vector<double> tunnel_limit;    // per erodent, set in init()
   std::vector<double> body_size;       // per erodent: equivalent radius (2D: of its section)
   std::vector<double> reach;           // per erodent: radius within which a particle can touch it
