@@ -124,12 +124,15 @@ fidelity-rows-3d: install
 	  $(if $(RESUME),--resume $(RESUME)) $(if $(POINTS),--points $(POINTS)) \
 	  -o docs/validation_rhomboid_full3d_$(FULL3D_SPACING)um.json
 
+# (2D at the full 3D rung's spacing, for the effect of the third dimension: make fidelity-rows
+# FIDELITY_SPACING=120, whose slice report at 120 um the table does not list)
 # docs/fidelity_table.md: every rung's errors, mechanisms, tumbling and cost on the validation
 # rows, assembled from the validate reports in docs/ (it runs nothing)
 FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json \
   docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_2d_40um.json \
   docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json \
-  docs/validation_rhomboid_2d_10um_as.json
+  docs/validation_rhomboid_2d_10um_as.json docs/validation_rhomboid_2d_120um.json \
+  docs/validation_rhomboid_full3d_$(FULL3D_SPACING)um.json
 fidelity-table: install
 	$(VENV)/bin/erosim report fidelity $(FIDELITY_REPORTS) -o docs/fidelity_table.md
 
