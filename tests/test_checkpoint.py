@@ -143,13 +143,13 @@ def test_erosim_run_resume_continues_a_single_impact(tmp_path, capsys):
 def test_validate_resume_continues_an_unfinished_row_in_its_directory(tmp_path, capfd, monkeypatch):
     """A validation killed while a row ran: --resume REPORT goes on with that row's run
     directory from its checkpoint instead of running the row again."""
-    from erosim.cli.validate import _spec as validate_spec, read_cases
+    from erosim.cli.validate import SphRung, _spec as validate_spec, read_cases
 
     cases = tmp_path / "cases.csv"
     cases.write_text("point,angularity_deg,v_mps,theta_deg,alpha_deg,depth_um,lip_um,mechanism\n"
                      "1,45,29,0,90,114,47,pile-up\n")
     case = read_cases(cases)[0]
-    row_dir = _killed(tmp_path / "runs" / "point-001", validate_spec(case, 80.0), after="checkpoint.a.restart",
+    row_dir = _killed(tmp_path / "runs" / "point-001", validate_spec(case, SphRung(80.0)), after="checkpoint.a.restart",
                       checkpoint_steps=100)
     # the report as validate leaves it when killed before its first row finished: written as the
     # rows start, the row pending and naming its run directory

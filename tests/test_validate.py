@@ -299,7 +299,11 @@ def test_points_none_with_reanalyze_runs_nothing(tmp_path, monkeypatch):
          "-o", str(again), "--out", str(tmp_path / "runs")])
     kept, missing = json.loads(again.read_text())["rows"]
     assert kept["depth_um"] == 150.0 and kept["reanalysed"] is True
-    assert missing["depth_um"] is None and missing["error"] == "not run: not among --points"
+    # the failed row stays as the earlier report had it, its run directory named (a row killed
+    # mid-run would otherwise lose the directory a later --resume continues it from)
+    before = json.loads(first.read_text())["rows"][1]
+    assert missing["depth_um"] is None and missing["error"] == before["error"]
+    assert missing["run_dir"] == before["run_dir"] is not None
 
 
 def _run_copying_the_report(run_dir, case, *args):

@@ -52,7 +52,8 @@ def add_parser(sub):
                         "(failed, not run, or not in it) run; the new report names which rows came from it")
     p.add_argument("--points", default=None, metavar="LIST",
                    help="run these points (comma-separated, e.g. 6,7,8), also where --resume has them; the other "
-                        "rows are kept from --resume where complete, else reported as not run; 'none' runs no row "
+                        "rows are kept from --resume as they are there (complete, failed or still running, with "
+                        "their run directories), else reported as not run; 'none' runs no row "
                         "(with --reanalyze: analyse the kept rows again, run nothing)")
     p.add_argument("--reanalyze", action="store_true",
                    help="with --resume: analyse the kept rows again from their run directories (where these "
@@ -272,6 +273,8 @@ def main(args) -> int:
                 return rows_run.get(point) or kept[point]
             if point in to_run:       # names its run directory: a later --resume continues it
                 return failed_row(case, dirs.get(point), RuntimeError(pending))
+            if point in unfinished:   # as the earlier report had it: its run directory stays named
+                return unfinished[point]
             return failed_row(case, None, RuntimeError("not run: not among --points"))
 
         return _report(cases, [row_of(c) for c in cases], settings)
@@ -314,7 +317,8 @@ def main(args) -> int:
     report = assemble("not run")
     write_json_atomic(args.output, report)
     _print(report, args.output)
-    failed = [r for r in report["rows"] if r.get("error") and r.get("run_dir") is not None]   # not run: no failure
+    # the rows this command ran and that failed (a row carried over from --resume is not its failure)
+    failed = [r for r in report["rows"] if r.get("error") and r.get("point") in rows_run]
     for r in failed:
         print(f"erosim validate: point {r['point']} failed ({r['error']}); see {r['run_dir']}", file=sys.stderr)
     return 1 if failed else 0
