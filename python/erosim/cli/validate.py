@@ -273,8 +273,8 @@ def main(args) -> int:
                 return rows_run.get(point) or kept[point]
             if point in to_run:       # names its run directory: a later --resume continues it
                 return failed_row(case, dirs.get(point), RuntimeError(pending))
-            if point in unfinished:   # as the earlier report had it: its run directory stays named
-                return unfinished[point]
+            if unfinished.get(point, {}).get("error"):   # failed or still running in the earlier
+                return unfinished[point]                  # report: as it was, its run directory named
             return failed_row(case, None, RuntimeError("not run: not among --points"))
 
         return _report(cases, [row_of(c) for c in cases], settings)
