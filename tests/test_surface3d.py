@@ -28,6 +28,17 @@ def _write(path, pos, damage=None):
         np.savetxt(fh, np.column_stack([ids, pos, damage]), fmt=["%d", "%.9g", "%.9g", "%.9g", "%.3g"])
 
 
+def _measured(tmp_path, initial, final):
+    """`erosim surface` of the final positions against the initial ones (1 um spacing): the
+    surface.json it writes, and its output folder."""
+    _write(tmp_path / "initial.dump", initial)
+    _write(tmp_path / "final.dump", final)
+    out = tmp_path / "out"
+    assert cli(["surface", str(tmp_path / "final.dump"), "--initial", str(tmp_path / "initial.dump"),
+                "--spacing-um", "1", "--out", str(out)]) == 0
+    return json.loads((out / "surface.json").read_text()), out
+
+
 def test_dimple_with_a_flying_chip(tmp_path, capsys):
     """Cap of radius 20 um and depth 6 um carved from a 80 x 80 x 10 um block: volume
     pi d^2 (3R - d) / 3 = 2035.8 um^3 (the carved 1 um cubes hold 2040: 0.2 %).  The carved
@@ -41,12 +52,7 @@ def test_dimple_with_a_flying_chip(tmp_path, capsys):
     final[chip] = _block(3, 3)[:27] + np.array([0.0, 0.0, 30e-6])
     rest = np.setdiff1d(np.nonzero(inside)[0], chip)
     final[rest] = final[rest] + np.array([0.0, 0.0, 200e-6]) + 3 * DX * np.arange(len(rest))[:, None] * [1, 0, 0]
-    _write(tmp_path / "initial.dump", full)
-    _write(tmp_path / "final.dump", final)
-    out = tmp_path / "out"
-    assert cli(["surface", str(tmp_path / "final.dump"), "--initial", str(tmp_path / "initial.dump"),
-                "--spacing-um", "1", "--out", str(out)]) == 0
-    r = json.loads((out / "surface.json").read_text())
+    r, out = _measured(tmp_path, full, final)
     exact_um3 = math.pi * (d * 1e6) ** 2 * (3 * R * 1e6 - d * 1e6) / 3.0
     assert r["crater_volume_mm3"] * 1e9 == pytest.approx(exact_um3, rel=0.01)
     assert r["depth_um"] == pytest.approx(6.0, abs=1.0)
@@ -82,12 +88,7 @@ def test_a_side_face_drawn_in_is_not_read_as_a_crater(tmp_path):
     final = full.copy()
     side = (full[:, 0] == full[:, 0].min()) & (full[:, 2] > -6 * DX)
     final[side, 0] += 1.3 * DX
-    _write(tmp_path / "initial.dump", full)
-    _write(tmp_path / "final.dump", final)
-    out = tmp_path / "out"
-    assert cli(["surface", str(tmp_path / "final.dump"), "--initial", str(tmp_path / "initial.dump"),
-                "--spacing-um", "1", "--out", str(out)]) == 0
-    r = json.loads((out / "surface.json").read_text())
+    r, out = _measured(tmp_path, full, final)
     assert r["depth_um"] == pytest.approx(0.0, abs=1e-9)
     assert r["crater_volume_mm3"] == pytest.approx(0.0, abs=1e-18)
     assert r["evaluation_area_mm2"] == pytest.approx(18 * 19 * 1e-6, rel=0.02)

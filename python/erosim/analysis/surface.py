@@ -111,6 +111,15 @@ def scan_limits(edges: list[tuple[np.ndarray, np.ndarray]], ids: np.ndarray, pos
     return out
 
 
+def top_face_profile(edges: list[tuple[np.ndarray, np.ndarray]], ids: np.ndarray, positions: np.ndarray,
+                     spacing: float, x_min: float, x_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`surface_profile` of particles (positions (n, 2): x, height) over the top face as it
+    stands, on the cells of the grid from x_min to x_max trimmed by :func:`scan_limits`."""
+    positions = np.asarray(positions, dtype=float)
+    [(lo, hi)] = scan_limits(edges, ids, positions, spacing, [(x_min, x_max)])
+    return surface_profile(positions[:, 0], positions[:, 1], spacing, lo, hi)
+
+
 def bridge_slits(profile: np.ndarray, dx: float) -> tuple[np.ndarray, int]:
     """A stylus cannot enter a gap one cell wide: a cell lower than both neighbours by more than
     one particle spacing (a crack opened between two particle columns) takes the lower of its

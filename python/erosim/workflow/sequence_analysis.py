@@ -20,8 +20,8 @@ from ..analysis.erodents import COL, impact_states, read_trajectories, run_erode
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.roughness import profile_roughness
 from ..analysis.store import write_results
-from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, scan_limits, surface_profile,
-                                top_face_edges)
+from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, scan_limits, top_face_edges,
+                                top_face_profile)
 from ..spec.materials import target_material
 from . import sequence
 from .rundir import write_json_atomic
@@ -155,9 +155,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     last = read_frame(run_dir / f"target_group_{st[-1].group}.dump", list(COLUMNS))
     gone, _ = detached(last.stack("x", "y"), last["d_sph_D"], np.isin(last["id"].astype(int), anchor_ids), dx)
     half = 0.5 * spec.target_size()[0]
-    [(x_lo, x_hi)] = scan_limits(top_edges, last["id"][~gone].astype(int), last.stack("x", "y")[~gone], dx,
-                                 [(-half, half)])
-    centres, profile = surface_profile(last["x"][~gone], last["y"][~gone], dx, x_lo, x_hi)
+    centres, profile = top_face_profile(top_edges, last["id"][~gone].astype(int), last.stack("x", "y")[~gone], dx,
+                                        -half, half)
     profile, slits = bridge_slits(profile, dx)
     level = far_field_level(centres, profile)
     metrics = crater_metrics_2d(centres, profile, level, tolerance=0.02 * dx)

@@ -19,7 +19,7 @@ from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
 from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, height_map,
-                                isolated_crater_metrics_3d, scan_limits, surface_profile, top_face_edges)
+                                isolated_crater_metrics_3d, scan_limits, top_face_edges, top_face_profile)
 from ..analysis.tumbling import tumbling
 from ..atomic import atomic_path
 from ..inputs.render import render, render_to
@@ -240,9 +240,7 @@ def analyze(run_dir: Path) -> dict:
     if spec.whole_thickness:
         section_initial = initial[np.abs(initial[:, -1]) < dx]
         section = kept[np.abs(kept[:, -1]) < dx]
-    edges = top_face_edges(section_initial[:, 0].astype(int), section_initial[:, 2:4], dx)
-    [(x_lo, x_hi)] = scan_limits(edges, section[:, 0].astype(int), section[:, 2:4], dx, [(-half, half)])
-    centres, profile = surface_profile(section[:, 2], section[:, 3], dx, x_lo, x_hi)
+    centres, profile = _section_profile(section_initial, section, dx, half)
     profile, slits = bridge_slits(profile, dx)
     # level on the undisturbed far field, as a profilometer scan is levelled
     surface = far_field_level(centres, profile)
@@ -303,6 +301,13 @@ def analyze(run_dir: Path) -> dict:
     return summary
 
 
+def _section_profile(initial: np.ndarray, final: np.ndarray, dx: float, half: float) -> tuple[np.ndarray, np.ndarray]:
+    """The profile of dump rows (id, type, x, y, ...) over their top face as it stands, the scan's
+    edges from the initial rows of the same section."""
+    edges = top_face_edges(initial[:, 0].astype(int), initial[:, 2:4], dx)
+    return top_face_profile(edges, final[:, 0].astype(int), final[:, 2:4], dx, -half, half)
+
+
 def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> tuple[float, float]:
     """Depth and lip height (m) of a full 3D run: the largest over the sections x-y through each
     particle layer along z, each measured as the 2D rungs' profile is (the stylus of
@@ -317,9 +322,7 @@ def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float
         now = kept[np.abs(kept[:, -1] - centre) < 0.5 * dx]
         if len(now) < 2:
             continue
-        edges = top_face_edges(ini[:, 0].astype(int), ini[:, 2:4], dx)
-        [(x_lo, x_hi)] = scan_limits(edges, now[:, 0].astype(int), now[:, 2:4], dx, [(-half, half)])
-        centres, profile = surface_profile(now[:, 2], now[:, 3], dx, x_lo, x_hi)
+        centres, profile = _section_profile(ini, now, dx, half)
         profile, _ = bridge_slits(profile, dx)
         m = crater_metrics_2d(centres, profile, surface, tolerance=0.02 * dx)
         depth, lip = max(depth, m["depth"]), max(lip, m["lip_height"])
