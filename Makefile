@@ -113,8 +113,8 @@ fidelity-rows-fine: install
 	  --artificial-stress 0.3 --workers $(JOBS) --out runs/validation $(if $(RESUME),--resume $(RESUME)) \
 	  -o docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json
 
-# the full 3D rung: the whole prism (free end faces) at FULL3D_SPACING, two ranks a row, about
-# 75 CPU min a row at 120 um (185 000 particles for row 2); POINTS= a comma list of rows, RESUME=
+# the full 3D rung: the whole prism (free end faces) at FULL3D_SPACING, two ranks a row; at 120 um
+# 5-34 CPU min a row (85 000-710 000 particles), about 16 times that at 60 um; POINTS= a comma list of rows, RESUME=
 # an earlier report of the rung (its rows kept, a killed row goes on from its checkpoint)
 FULL3D_SPACING ?= 120
 POINTS ?=

@@ -371,6 +371,9 @@ BODY = "fix ero all erodent body 1 density 7800 position 4e-4 4e-4 1e-3 shape bo
     ("radius 5e-5 erodent_substeps 0", "erodent_substeps = 0 must be in [1, 1000] or auto"),
     ("radius 5e-5 substep_angle 1.5", "substep_angle = 1.5 must be in (0, 1] (radians a substep)"),
     ("radius 5e-5 up x", "up = x must be y or z (the target's outward normal)"),
+    ("radius 5e-5 at_rest 1.5 1e-6", "at_rest fraction = 1.5 must be in (0, 1) (of the launch kinetic energy)"),
+    ("radius 5e-5 at_rest 0.01 0", "at_rest time = 0 must be > 0 (seconds)"),
+    ("radius 5e-5 at_rest 0.01", "keyword 'at_rest' needs 2 value(s)"),
     ("radius 5e-5 spring 3", "unknown keyword 'spring'"),
     ("radius", "keyword 'radius' needs 1 value(s)"),
 ])

@@ -86,6 +86,7 @@ def test_a_killed_impact_continues_from_its_newest_checkpoint(tmp_path, uninterr
     # the cost of both parts: the killed one up to the checkpoint the second started from
     assert 0.0 < single_impact.cpu_seconds(cut) < 10 * json.loads((full / "lammps.finished.json").read_text())[
         "cpu_seconds"]
+    assert single_impact.ranks(cut) == 1          # as the last part ran
 
 
 def test_a_torn_checkpoint_is_passed_over_for_the_complete_one(tmp_path, uninterrupted):

@@ -407,3 +407,51 @@ def test_an_erodent_whose_flight_misses_the_target_has_left_at_once(lammps, tmp_
     x_down = 4e-4 + vx * (9e-4 - top) / 100.0    # where the flight reaches the grown top
     assert (x_down > xhi + MARGIN) == left_at_once
     assert second[0, 21] == (1 if left_at_once else 0) and second[-1, 21] == second[0, 21]
+
+
+def test_an_erodent_at_rest_in_contact_is_done_and_releases_the_next(lammps, tmp_path):
+    """at_rest 0.5 T: a cube pressed into the block at 20 m/s counts as done once it has stayed in
+    contact with less than half its launch kinetic energy for T (the rule a lodged erodent
+    needs, asked here at a fraction every plastic impact reaches).  Checked against its own
+    trajectory: the stop step closes the first span of rows, each in contact and below the
+    fraction, that is T long; the after_previous erodent behind it is activated then; and the
+    state survives a restart."""
+    ke0 = 0.5 * 7800.0 * (2e-4) ** 3 * 20.0**2
+    rest_time = 1.0e-7
+    ero = ("fix ero all erodent body 1 density 7800 position 4e-4 4e-4 5.1e-4 velocity 0 0 -20 "
+           "shape box 2e-4 2e-4 2e-4 end body 2 density 7800 position 4e-4 4e-4 1.6e-3 velocity 0 0 -1 "
+           f"activate after_previous shape box 2e-4 2e-4 2e-4 end radius 5e-5 at_rest 0.5 {rest_time} "
+           "trajectory 1 traj.txt\n")
+    script = _script(tmp_path, ero + "run 400\n"
+                     "print \"STATE $(f_ero[7]) $(f_ero[11]) $(f_ero[6])\"\nwrite_restart rest.restart\n")
+    result = lammps(script, check=False)
+    assert result.ok, result.error_message()
+    done, at_rest, active = (float(w) for w in next(
+        ln for ln in result.stdout.splitlines() if ln.startswith("STATE")).split()[1:])
+    assert (done, at_rest, active) == (1.0, 1.0, 2.0)
+    message = next(ln for ln in result.stdout.splitlines() if "erodent 1 at rest at step" in ln)
+    stop_step = int(message.split("at step")[1].split()[0])
+    traj = np.loadtxt(result.workdir / "traj.txt")
+    first, second = traj[traj[:, 2] == 1], traj[traj[:, 2] == 2]
+    assert first[0, 19] == pytest.approx(ke0, rel=1e-9)
+    resting = (first[:, 20] > 0) & (first[:, 19] < 0.5 * ke0)
+    k = int(np.flatnonzero(first[:, 0] == stop_step)[0])
+    start = k
+    while start > 0 and resting[start - 1]:
+        start -= 1
+    assert resting[start:k + 1].all() and start > 0
+    span = first[start:, 1] - first[start, 1]
+    assert span[k - start] >= rest_time * (1 - 1e-9) and span[k - start - 1] < rest_time
+    assert first[:start, 20].max() > 0          # it had struck before it came to rest
+    # the rule is applied at the end of the step, so the next of the launch group starts in the step after
+    assert second[second[:, 0] <= stop_step, 21].max() == 0 and second[second[:, 0] == stop_step + 1, 21][0] == 1
+    # read back, it is still at rest (and done): the latched state is in the restart file
+    again = tmp_path / "in.again"
+    again.write_text("read_restart rest.restart\npair_style sph/solid 1.2e-4\nneighbor 3e-5 bin\n"
+                     "comm_modify vel yes\nfix integrate all sph/solid/integrate cfl 0.3\n"
+                     + ero.replace("traj.txt", "traj2.txt") + "run 0\nprint \"AGAIN $(f_ero[11]) $(f_ero[7])\"\n")
+    (result.workdir / "in.again").write_text(again.read_text())
+    from erosim.launch.local import run_lammps
+    run_lammps(result.workdir / "in.again", result.workdir)
+    log = (result.workdir / "log.lammps").read_text()
+    assert "AGAIN 1 " in log or "AGAIN 1\n" in log

@@ -1,6 +1,8 @@
 """The crater mechanism (erosim.analysis.mechanism): Zum Gahr's degree of micro-cutting f_ab
 decides whether a crater that lost chips is a chip-separation one."""
 
+import math
+
 import pytest
 
 from erosim.analysis.mechanism import CHIP_SEPARATION_FRACTION, crater_mechanism, cutting_fraction
@@ -52,3 +54,14 @@ def test_a_full_3d_particle_is_its_own_cube_and_its_target_reaches_beyond_the_pr
         impact_for_case(8, spacing_m=20e-6, out_of_plane="free")
     with pytest.raises(ValueError, match="end_margin_m applies to out_of_plane 'free' only"):
         impact_for_case(8, spacing_m=20e-6, dimension=3, end_margin_m=0.5e-3)
+
+
+def test_the_rest_time_is_two_crater_scales_at_the_normal_speed():
+    """Row 8 (45 m/s at 51 deg): the time an erodent must stay at rest in contact before the run
+    ends is 2 l / (v sin alpha), with l the sizing crater scale; and the fraction reaches the script."""
+    spec = impact_for_case(8, spacing_m=20e-6)
+    vn = 45.0 * math.sin(math.radians(51.0))
+    assert spec.rest_time_s() == pytest.approx(2.0 * spec.crater_scale() / vn, rel=1e-12)
+    assert spec.template_values()["TREST"] == spec.rest_time_s() and spec.template_values()["REST"] == 0.01
+    with pytest.raises(ValueError, match="rest_fraction"):
+        impact_for_case(8, spacing_m=20e-6, rest_fraction=1.0)

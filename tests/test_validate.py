@@ -32,6 +32,7 @@ def test_report_has_the_documented_fields_and_errors(tmp_path):
     from erosim.analysis.lammps_output import memory_mb
 
     assert row["cpu_s"] > 0 and row["memory_mb"] == memory_mb(Path(row["run_dir"]) / "log.lammps") > 0
+    assert row["ranks"] == 1            # --np's default: CPU seconds of 2 spinning ranks are another figure
     # the same material under a name only an extra file holds (as erosim calibrate writes them):
     # every part of the run and its analysis must read it from there, and give the same crater
     import tomllib

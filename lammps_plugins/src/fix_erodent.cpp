@@ -70,6 +70,7 @@ static double pair_inverse_mass(const erosim::ErodentBody &a, double ra, const e
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
     damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300),
+    rest_fraction(0.0), rest_time(0.0),
     up_axis(domain->dimension == 2 ? 1 : 2), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), substeps_given(0),
     substep_angle(0.1), substeps(1), substeps_used(1), pair_h(0.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
     friction_work(0.0), damping_work(0.0), traj_every(0), vtk_every(0), traj_fp(nullptr)
@@ -77,7 +78,7 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
   // integrates its own bodies, not atoms: no time_integrate flag (the target has its own fix)
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 10;
+  size_vector = 11;
   array_flag = 1;
   size_array_cols = NCOLS;
   global_freq = 1;
@@ -162,6 +163,15 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
       need(1, key);
       leave_height = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (key == "at_rest") {
+      need(2, key);
+      rest_fraction = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      rest_time = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (!(rest_fraction > 0.0 && rest_fraction < 1.0))
+        error->all(FLERR, "fix erodent: at_rest fraction = {} must be in (0, 1) (of the launch kinetic energy)",
+                   rest_fraction);
+      if (!(rest_time > 0.0)) error->all(FLERR, "fix erodent: at_rest time = {} must be > 0 (seconds)", rest_time);
+      iarg += 3;
     } else if (key == "up") {
       need(1, key);
       const std::string axis = arg[iarg + 1];
@@ -207,7 +217,8 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     } else {
       error->all(FLERR,
                  "fix erodent: unknown keyword '{}'; allowed: file, body, radius, stiffness, stiffness_factor, "
-                 "damping, friction, slip_velocity, tunnel_depth, leave_height, up, erodent_contact, erodent_substeps, "
+                 "damping, friction, slip_velocity, tunnel_depth, leave_height, at_rest, up, erodent_contact, "
+                 "erodent_substeps, "
                  "substep_angle, trajectory, vtk",
                  key);
     }
@@ -215,6 +226,11 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
   if (definitions.empty()) error->all(FLERR, "fix erodent: no erodents; give 'file path' or 'body ... end'");
   read_definitions(definitions, source);
   size_array_rows = static_cast<int>(bodies.size());
+  // the launch energies come from the definitions: a restart read later replaces the state
+  launch_ke.resize(bodies.size());
+  for (size_t e = 0; e < bodies.size(); ++e) launch_ke[e] = compute_array(static_cast<int>(e), 16);
+  rest_since.assign(bodies.size(), -1.0);
+  at_rest.assign(bodies.size(), 0);
 
   if (comm->me == 0 && traj_every) {
     traj_fp = fopen(traj_file.c_str(), "w");
@@ -367,7 +383,7 @@ void FixErodent::reset_dt()
 void FixErodent::activate_due()
 {
   const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  bool earlier_left = true;    // every erodent before e has struck and left (after_previous)
+  bool earlier_left = true;    // every erodent before e is done: struck and left, or at rest
   for (size_t e = 0; e < bodies.size(); ++e) {
     bool due;
     if (bodies[e].activate_with_previous)    // e > 0: the parser refuses it for the first
@@ -380,9 +396,11 @@ void FixErodent::activate_due()
       dyn[e].active = 1;
       dyn[e].checked = 0;
       dyn[e].touched = 0;
+      rest_since[e] = -1.0;
+      at_rest[e] = 0;
       refuse_activation_inside(static_cast<int>(e));
     }
-    earlier_left = earlier_left && has_left(e);
+    earlier_left = earlier_left && is_done(e);
   }
 }
 
@@ -499,6 +517,35 @@ bool FixErodent::has_left(size_t e) const
       if ((up == 1 ? x.y : x.z) <= leave_height) return false;
     }
   return true;
+}
+
+/* ----------------------------------------------------------------------
+   at_rest: an erodent that has struck the target and stays in contact with a kinetic energy
+   below rest_fraction of its launch's for rest_time is done (lodged in its crater, or rocking
+   in it): what energy it has left can do at most that fraction of the impact's work, and
+   without this it would hold the run to its time limit.  Contacts are summed over the ranks
+   and the body state is replicated, so every rank decides alike
+------------------------------------------------------------------------- */
+
+void FixErodent::update_rest()
+{
+  const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  for (size_t e = 0; e < bodies.size(); ++e) {
+    if (at_rest[e] || !dyn[e].active) continue;
+    const double ke = compute_array(static_cast<int>(e), 16);
+    if (!(dyn[e].touched && dyn[e].contacts > 0 && ke < rest_fraction * launch_ke[e])) {
+      rest_since[e] = -1.0;
+      continue;
+    }
+    if (rest_since[e] < 0.0) rest_since[e] = t;
+    if (t - rest_since[e] < rest_time * (1.0 - 1e-12)) continue;
+    at_rest[e] = 1;
+    if (comm->me == 0)
+      utils::logmesg(lmp,
+                     "fix erodent: erodent {} at rest at step {} (t = {:.6g} s): in contact ({} contacts) with "
+                     "kinetic energy below {:.3g} of its launch's ({:.6g} J) for {:.3g} s; counted as done\n",
+                     bodies[e].id, update->ntimestep, t, dyn[e].contacts, rest_fraction, launch_ke[e], rest_time);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -656,6 +703,7 @@ void FixErodent::tally_erodent_work(double weight)
 void FixErodent::end_of_step()
 {
   const bigint step = update->ntimestep;
+  if (rest_fraction > 0.0) update_rest();
   if (traj_every && step % traj_every == 0) write_trajectory();
   if (vtk_every && step % vtk_every == 0) write_vtk();
 }
@@ -1009,10 +1057,11 @@ double FixErodent::compute_scalar()
 
 /* ----------------------------------------------------------------------
    1 contact (penalty) energy, 2 friction work, 3 damping work, 4 erodent kinetic energy,
-   5 contacts, 6 active erodents, 7 erodents that have struck and left (has_left),
+   5 contacts, 6 active erodents, 7 erodents done: struck and left (has_left) or at rest (at_rest),
    8 active erodents within reach of the target (tested for contact this step),
    9 surface points of erodents inside other erodents (contacts between erodents),
-   10 substeps of the forces between erodents planned for the next step (1: no pair close)
+   10 substeps of the forces between erodents planned for the next step (1: no pair close),
+   11 erodents at rest (at_rest)
 ------------------------------------------------------------------------- */
 
 double FixErodent::compute_vector(int n)
@@ -1030,7 +1079,7 @@ double FixErodent::compute_vector(int n)
   if (n == 9) return substeps;
   double count = 0.0;
   for (size_t e = 0; e < dyn.size(); ++e)
-    count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : has_left(e);
+    count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : (n == 10) ? at_rest[e] : is_done(e);
   return count;
 }
 
@@ -1144,14 +1193,16 @@ void FixErodent::write_vtk()
 void FixErodent::write_restart(FILE *fp)
 {
   std::vector<double> buf;
-  buf.push_back(static_cast<double>(bodies.size()));
+  // a negative count marks the layout with the rest state (18 values an erodent, not 16)
+  buf.push_back(-static_cast<double>(bodies.size()));
   buf.push_back(friction_work);
   buf.push_back(damping_work);
   for (size_t e = 0; e < bodies.size(); ++e) {
     const auto &b = bodies[e];
     const double vals[] = {static_cast<double>(b.id), b.x.x, b.x.y, b.x.z, b.v.x, b.v.y, b.v.z, b.q.w, b.q.x,
                            b.q.y, b.q.z, b.L.x, b.L.y, b.L.z, static_cast<double>(dyn[e].active),
-                           static_cast<double>(dyn[e].checked + 2 * dyn[e].touched)};
+                           static_cast<double>(dyn[e].checked + 2 * dyn[e].touched), rest_since[e],
+                           static_cast<double>(at_rest[e])};
     buf.insert(buf.end(), std::begin(vals), std::end(vals));
   }
   if (comm->me == 0) {
@@ -1166,14 +1217,16 @@ void FixErodent::write_restart(FILE *fp)
 void FixErodent::restart(char *raw)
 {
   const auto *buf = reinterpret_cast<const double *>(raw);
-  const auto n = static_cast<size_t>(buf[0]);
+  const bool with_rest = buf[0] < 0.0;    // files written before at_rest: 16 values an erodent
+  const auto n = static_cast<size_t>(std::fabs(buf[0]));
+  const size_t stride = with_rest ? 18 : 16;
   if (n != bodies.size())
     error->all(FLERR, "fix erodent: the restart file has {} erodents, this fix defines {}; define the same erodents",
                n, bodies.size());
   friction_work = buf[1];
   damping_work = buf[2];
   const double *p = buf + 3;
-  for (size_t e = 0; e < n; ++e, p += 16) {
+  for (size_t e = 0; e < n; ++e, p += stride) {
     auto &b = bodies[e];
     if (static_cast<int>(p[0]) != b.id)
       error->all(FLERR, "fix erodent: restart erodent {} where this fix defines erodent {}", static_cast<int>(p[0]), b.id);
@@ -1185,6 +1238,8 @@ void FixErodent::restart(char *raw)
     // checked + 2 touched (files written before the touched flag hold checked alone)
     dyn[e].checked = static_cast<int>(p[15]) & 1;
     dyn[e].touched = (static_cast<int>(p[15]) >> 1) & 1;
+    rest_since[e] = with_rest ? p[16] : -1.0;
+    at_rest[e] = with_rest ? static_cast<int>(p[17]) : 0;
   }
 }
 

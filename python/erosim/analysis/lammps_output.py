@@ -123,3 +123,16 @@ def memory_mb(log: str | Path) -> float | None:
     if not averages or ranks is None:
         return None
     return max(averages) * ranks
+
+
+_AT_REST = re.compile(r"^fix erodent: erodent (\d+) at rest at step (\d+) \(t = ([0-9.eE+-]+) s\)", re.MULTILINE)
+
+
+def erodents_at_rest(log: str | Path) -> dict[int, tuple[int, float]]:
+    """The erodents fix erodent found at rest in contact (keyword at_rest), from its log line:
+    erodent id -> (step, time in s).  Empty where none was (or the log is gone)."""
+    path = Path(log)
+    if not path.is_file():
+        return {}
+    return {int(m.group(1)): (int(m.group(2)), float(m.group(3)))
+            for m in _AT_REST.finditer(path.read_text(errors="replace"))}

@@ -130,7 +130,7 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
             cells += [fmt(meas), fmt(r.get(q)), fmt(e_ours, 1), fmt(ref.get(q)), fmt(e_ref, 1)]
         right += int(not r.get("error") and r.get("measured_mechanism") == r.get("mechanism"))
         cells += [r.get("measured_mechanism") or "-", r.get("mechanism") or "-", fmt(r.get("cutting_fraction"), 2),
-                  r.get("tumbling") or "-", fmt(r.get("cpu_s"))]
+                  (r.get("tumbling") or "-") + (" (at rest)" if r.get("erodent_at_rest") else ""), fmt(r.get("cpu_s"))]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "| mean absolute error (%) | erosim | reference model |", "| --- | --- | --- |"]
     for q, label in QUANTITIES:
@@ -140,7 +140,9 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
     lines += ["", f"Mechanism right in {right} of {len(ran)} rows{missing}.  Total CPU time "
               f"{fmt(sum(r.get('cpu_s') or 0.0 for r in rows))} s.", "",
               "f_ab: the crater's degree of micro-cutting, chip mass over crater mass; a crater that lost "
-              "chips is a chip-separation one from 0.5 (docs/analysis.md).", "",
+              "chips is a chip-separation one from 0.5 (docs/analysis.md).  (at rest): the erodent stayed in "
+              "its crater with under rest_fraction of its launch energy, and the run ended there (fix erodent "
+              "at_rest).", "",
               f"![predicted against measured]({plot.name})", ""]
     if report.get("notes"):
         lines += ["## Notes", "", *report["notes"], ""]

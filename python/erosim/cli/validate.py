@@ -210,14 +210,16 @@ def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0
     return {"point": int(case["point"]), "depth_um": s["depth_um"], "lip_um": s["lip_um"] if s["lip_um"] > 0 else None,
             "crater_area_um2": s["crater_area_um2"], "crater_volume_mm3": s["crater_volume_mm3"],
             "rebound_speed_mps": s["rebound_speed_mps"], "rebound_angle_deg": s["rebound_angle_deg"],
-            "tumbling": s["tumbling"], "primary_spin_change_rad_per_s": s["primary_spin_change_rad_per_s"],
+            "tumbling": s["tumbling"], "erodent_at_rest": s["erodent_at_rest"],
+            "primary_spin_change_rad_per_s": s["primary_spin_change_rad_per_s"],
             "rotation_during_impact_deg": s["rotation_during_impact_deg"], "rebound_tumbling": s["rebound_tumbling"],
             "mechanism": s["mechanism"], "removed_particles": s["removed_particles"],
             "removed_mass_mg": s["removed_mass_mg"], "cutting_fraction": s["cutting_fraction"],
             # the CPU the LAMMPS ranks used (wall x ranks only where a run predates that record), plus
             # this process's analysis: wall time would charge a shared machine's waiting to the rung
             "cpu_s": (single_impact.cpu_seconds(run_dir) or wall * nprocs) + (time.process_time() - t0),
-            "wall_s": wall, "particles": s["particles"], "memory_mb": s["memory_mb"],
+            "wall_s": wall, "ranks": single_impact.ranks(run_dir), "particles": s["particles"],
+            "memory_mb": s["memory_mb"],
             "run_dir": str(run_dir)}
 
 

@@ -47,6 +47,9 @@ class RhomboidImpact(TargetPhysics):
     fixed_step_cfl: float = Field(0.0, ge=0.0, le=10.0, description="> 0: fixed step, this multiple of h / c_L")
     cfl_limit: float = Field(1.0, gt=0.0, le=10.0, description="stop when dt (c + |v|) / h exceeds it")
     max_time_s: float = Field(200e-6, gt=0.0, le=1.0)
+    rest_fraction: float = Field(0.01, gt=0.0, lt=1.0,
+                                 description="the impact is over once the erodent, in contact, keeps less than this "
+                                             "fraction of its launch kinetic energy for rest_time_s()")
     dump_every: int = Field(2000, ge=1, le=10**9)
     dimension: Literal[2, 3] = Field(2, description="2: plane strain; 3: a thin 3D slice, periodic along z")
     slice_layers: int = Field(4, ge=1, le=256, description="particle layers across the 3D slice")
@@ -112,6 +115,15 @@ class RhomboidImpact(TargetPhysics):
         vn = self.speed_mps * math.sin(math.radians(self.alpha_deg))
         return min(self.max_time_s, 6.0 * self.crater_scale() / vn)
 
+    def rest_time_s(self) -> float:
+        """How long an erodent in contact must keep less than rest_fraction of its launch energy to
+        count as at rest (lodged in its crater; fix erodent's at_rest): two crater scales of travel
+        at the normal speed.  That is longer than the loading of any crater shallower than a crater
+        scale (2 depth / v at a constant deceleration), and the elastic unloading is shorter, so a
+        slow rebound is not cut short; at most max_time_s."""
+        vn = self.speed_mps * math.sin(math.radians(self.alpha_deg))
+        return min(self.max_time_s, 2.0 * self.crater_scale() / vn)
+
     def target_size(self) -> tuple[float, float]:
         """Width and depth of the local target (documented in docs/scenes.md): wide enough for the
         erodent's sweep plus twelve crater scales each side, deep enough for sixteen crater scales
@@ -154,7 +166,7 @@ class RhomboidImpact(TargetPhysics):
             "A": self.angularity_deg, "H": self.long_diagonal_m, "V": self.speed_mps,
             "ALPHA": self.alpha_deg, "THETA": self.theta_deg, "MU": self.friction,
             "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
-            "NDUMP": self.dump_every, "CFL": self.cfl, "RHO_E": self.erodent_density,
+            "REST": self.rest_fraction, "TREST": self.rest_time_s(), "NDUMP": self.dump_every, "CFL": self.cfl, "RHO_E": self.erodent_density,
             "AS_EPS": self.artificial_stress, "KERNEL": self.kernel, "KFAC": self.stiffness_factor,
             "ETOL": self.energy_tolerance,
             "CLUMP": self.clump_fraction, "DTFIX": self.fixed_time_step(), "CFL_LIMIT": self.cfl_limit,

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import energy_columns, max_drift_percent
-from ..analysis.lammps_output import memory_mb as memory_mb_of, mpi_ranks, read_thermo
+from ..analysis.lammps_output import erodents_at_rest, memory_mb as memory_mb_of, mpi_ranks, read_thermo
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
@@ -167,6 +167,15 @@ def cpu_seconds(run_dir: Path, script: str = "in.lammps") -> float | None:
     return total
 
 
+def ranks(run_dir: Path) -> int | None:
+    """The MPI ranks the run's latest finished part ran on, as run() recorded it; None where no
+    part has finished.  CPU seconds depend on it: waiting ranks spin, and MPICH's spin counts."""
+    marker = finished_marker(run_dir, checkpoint.last_script(run_dir))
+    if not marker.is_file():
+        marker = finished_marker(run_dir)
+    return json.loads(marker.read_text()).get("nprocs") if marker.is_file() else None
+
+
 def _log_of(script: str) -> str:
     """The log run() gives LAMMPS for a script of the run directory."""
     return "log.lammps" if script == "in.lammps" else f"log.{Path(script).stem}.lammps"
@@ -193,6 +202,16 @@ def memory_mb(run_dir: Path) -> float | None:
     found = [memory_mb_of(log) for log in (Path(run_dir) / _log_of(s) for s in scripts) if log.is_file()]
     found = [m for m in found if m is not None]
     return max(found) if found else None
+
+
+def rest_time_s(run_dir: Path) -> float | None:
+    """When the erodent came to rest in contact (fix erodent at_rest) over the run's parts, in s;
+    None where it did not (it left, or the run met its time limit)."""
+    scripts = ["in.lammps"] + [f"in.resume_{k}.lammps" for k in checkpoint.resumed_parts(run_dir)]
+    found = {}
+    for s in scripts:
+        found.update(erodents_at_rest(Path(run_dir) / _log_of(s)))
+    return found[min(found)][1] if found else None
 
 
 def finished_marker(run_dir: Path, script: str = "in.lammps") -> Path:
@@ -260,6 +279,7 @@ def analyze(run_dir: Path) -> dict:
     turn = tumbling(traj[:, 1], traj[:, 11], np.hypot(traj[:, 16], traj[:, 17]), v_in[0], spec.speed_mps,
                     0.5 * spec.long_diagonal_m)
     rebound_speed = float(math.hypot(v_out[0], v_out[1]))
+    rest = rest_time_s(run_dir)
     summary = {
         "depth_um": 1e6 * depth,
         "lip_um": 1e6 * lip,
@@ -284,6 +304,9 @@ def analyze(run_dir: Path) -> dict:
         "crater_width_um": 1e6 * m["crater_width"],
         "slits_bridged": slits,
         "memory_mb": memory_mb(run_dir),
+        # lodged: the run ended with the erodent in contact and almost still (its "rebound" is that state)
+        "erodent_at_rest": rest is not None,
+        "at_rest_time_us": None if rest is None else 1e6 * rest,
     }
     energy = energy_columns(run_dir)
     if energy:
