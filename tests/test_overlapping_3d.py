@@ -313,3 +313,15 @@ def test_erosim_run_analyze_and_resume_of_an_overlapping_scene(tmp_path, capsys)
     assert "needs at least 3 impact angles, got 1" in capsys.readouterr().err
     assert cli(["run", "--resume", str(run_dir), "--no-progress"]) == 0
     assert "2 group(s) complete" in capsys.readouterr().out
+
+
+def test_a_lodged_particle_releases_the_next_group_after_two_crater_scales_at_rest():
+    """The rest time fix erodent at_rest gets: two crater scales at the normal speed of the
+    particles, the longest over them (one time for the fix), within the group time; both reach the
+    script, so a particle lodged in its crater cannot hold back the groups after it."""
+    spec = _spec(n=3, speeds=[100.0, 117.0, 140.0], side=40.0, alpha=30.0)
+    sin_a = math.sin(math.radians(30.0))
+    each = [2.0 * spec.single(k).crater_scale() / (v * sin_a) for k, v in enumerate([100.0, 117.0, 140.0])]
+    assert spec.rest_time_s() == pytest.approx(max(each), rel=1e-12) and spec.rest_time_s() <= spec.group_time()
+    values = spec.template_values()
+    assert values["TREST"] == spec.rest_time_s() and values["REST"] == 0.01

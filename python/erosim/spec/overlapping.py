@@ -65,6 +65,9 @@ class OverlappingImpacts(TargetPhysics):
     group_time_s: float | None = Field(None, gt=0.0, le=1.0)
     dump_every: int = Field(500, ge=1, le=10**9)
     energy_tolerance: float = Field(0.02, gt=0.0, lt=1.0, description="stop when the total energy drifts more")
+    rest_fraction: float = Field(0.01, gt=0.0, lt=1.0,
+                                 description="a particle in contact with less than this fraction of its launch kinetic "
+                                             "energy for rest_time_s() is done (lodged): the next group may come")
 
     @field_validator("impact_area_m")
     @classmethod
@@ -143,6 +146,14 @@ class OverlappingImpacts(TargetPhysics):
             if self.launch == "one_by_one":
                 t += span
         return offsets, spans
+
+    def rest_time_s(self) -> float:
+        """How long a particle must stay at rest in contact to count as done (fix erodent at_rest):
+        two crater scales at the normal speed, the longest over the particles (one time for all,
+        as the fix takes it), as RhomboidImpact.rest_time_s; at most the group time."""
+        sin_a = math.sin(math.radians(self.alpha_deg))
+        longest = max(2.0 * self.single(k).crater_scale() / (p.speed_mps * sin_a) for k, p in enumerate(self.particles))
+        return min(longest, self.group_time())
 
     def group_time(self) -> float:
         """The time limit of a group: the longest of its members' activation offset, flight and
@@ -284,4 +295,4 @@ class OverlappingImpacts(TargetPhysics):
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "NDUMP": self.dump_every,
                 "CFL": self.cfl, "ETOL": self.energy_tolerance, "NGROUPS": self.n_groups, "GSIZE": self.group_size,
                 "NPART": self.n_particles, "TGROUP": self.group_time(), "LEAVE": self.gap_m(), "RESUME": int(resume),
-                "E0REF": 0.0}
+                "REST": self.rest_fraction, "TREST": self.rest_time_s(), "E0REF": 0.0}
