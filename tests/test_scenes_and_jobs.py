@@ -47,11 +47,13 @@ def test_the_ready_scene_loads_and_maps_to_si():
     spec = scene.impact()
     assert spec.speed_mps == 46.0 and spec.long_diagonal_m == pytest.approx(4.75e-3)
     assert spec.spacing_m == pytest.approx(40e-6) and spec.erodent_density == 7800.0
+    assert spec.rest_fraction == 0.01             # at rest: under 1 % of the launch energy, by default
 
 
 @pytest.mark.parametrize("text, expected", [
     (MINIMAL.replace("speed_mps = 30", "speed_mps = -3"), "erodent.speed_mps: Input should be greater than 0"),
     (MINIMAL + "colour = 'red'\n", "erodent.colour: unknown key"),
+    (MINIMAL + "[run]\nrest_fraction = 1.0\n", "run.rest_fraction: Input should be less than 1"),
     (MINIMAL.replace("speed_mps = 30", "speed_mps = 'fast'"), "erodent.speed_mps"),
     (MINIMAL.replace("speed_mps = 30", "speed_mps = nan"), "erodent.speed_mps"),
     (MINIMAL.replace("speed_mps = 30", "speed_mps = inf"), "erodent.speed_mps"),

@@ -119,6 +119,9 @@ class Run(_Section):
     max_time_us: float = Field(200.0, gt=0.0, le=1.0e6)
     cfl: float = Field(0.3, gt=0.0, le=1.0)
     clump_check: float = Field(0.0, ge=0.0, lt=1.0, description="> 0: stop on tensile clumping (x spacing)")
+    rest_fraction: float = Field(0.01, gt=0.0, lt=1.0,
+                                 description="an erodent in contact with under this fraction of its launch kinetic "
+                                             "energy for two crater scales of travel is done (lodged)")
     dump_every: int = Field(2000, ge=1, le=10**9)
     nprocs: int = Field(1, ge=1, le=4096)
     checkpoint_steps: int = Field(1000, ge=0, le=10**9,
@@ -166,7 +169,7 @@ class Scene(_Section):
             viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, kernel=p.kernel,
             cfl=self.run.cfl,
             clump_fraction=self.run.clump_check, max_time_s=1e-6 * self.run.max_time_us,
-            dump_every=self.run.dump_every)
+            rest_fraction=self.run.rest_fraction, dump_every=self.run.dump_every)
 
 
 def _check_kind(scene: Scene) -> None:

@@ -100,7 +100,8 @@ def overlapping_spec(scene: Scene, sample: dict) -> OverlappingImpacts:
         boundary=t.boundary or "absorbing",
         group_time_s=None if s.group_time_us is None else 1e-6 * s.group_time_us, dump_every=s.dump_every,
         friction=scene.contact.friction, rate_model=p.rate_model, thermal_softening=p.thermal_softening,
-        damage=p.damage, viscosity_alpha=p.viscosity_alpha, viscosity_beta=p.viscosity_beta, cfl=scene.run.cfl)
+        damage=p.damage, viscosity_alpha=p.viscosity_alpha, viscosity_beta=p.viscosity_beta, cfl=scene.run.cfl,
+        rest_fraction=scene.run.rest_fraction)
 
 
 def create(ensemble_dir: Path, scene: Scene, scene_file: Path) -> list[dict]:
