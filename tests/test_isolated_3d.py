@@ -110,6 +110,8 @@ def test_statistics_over_hand_made_summaries():
     assert s["crater_volume_um3"]["sd"] == pytest.approx(np.std([100, 200, 300, 400], ddof=1))
     assert s["fraction_tumbling_forward"] == 0.75 and s["fraction_tumbling_backward"] == 0.25
     assert s["fraction_removing_material"] == 0.25 and s["members"] == 4
+    rows[2]["erodent_at_rest"] = True               # one of four embedded; the others predate the flag
+    assert sample_impacts.statistics(rows)["fraction_at_rest"] == 0.25
 
 
 def test_ready_sample_scenes_load():

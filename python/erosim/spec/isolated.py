@@ -83,6 +83,9 @@ class IsolatedImpact(TargetPhysics):
     boundary: Literal["absorbing", "held"] = Field(
         "absorbing", description="sides and bottom: non-reflecting viscous-spring boundary, or a held (rigid) base")
     max_time_s: float = Field(2e-6, gt=0.0, le=1.0)
+    rest_fraction: float = Field(0.01, gt=0.0, lt=1.0,
+                                 description="the impact is over once the particle, in contact, keeps less than this "
+                                             "fraction of its launch kinetic energy for rest_time_s() (embedded)")
     dump_every: int = Field(500, ge=1, le=10**9)
     energy_tolerance: float = Field(0.02, gt=0.0, lt=1.0, description="stop when the total energy drifts more")
 
@@ -121,6 +124,13 @@ class IsolatedImpact(TargetPhysics):
 
         hardness = target_material(self.target_material).sizing_hardness()
         return (0.5 * self.mass_kg() * self.speed_mps ** 2 / hardness) ** (1.0 / 3.0)
+
+    def rest_time_s(self) -> float:
+        """How long the particle must stay at rest in contact to count as embedded (fix erodent
+        at_rest): two crater scales at the normal speed, as RhomboidImpact.rest_time_s; at most
+        max_time_s."""
+        vn = self.speed_mps * math.sin(math.radians(self.alpha_deg))
+        return min(self.max_time_s, 2.0 * self.crater_scale() / vn)
 
     def target_size(self) -> tuple[float, float, float]:
         """Lengths along x (flight), y, z (documented in docs/scenes.md): across, the larger of
@@ -181,4 +191,5 @@ class IsolatedImpact(TargetPhysics):
                 "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
                 "MU": self.friction,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
+                "REST": self.rest_fraction, "TREST": self.rest_time_s(),
                 "NDUMP": self.dump_every, "CFL": self.cfl, "ETOL": self.energy_tolerance}

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import max_drift_percent
-from ..analysis.lammps_output import read_ave_time
+from ..analysis.lammps_output import erodents_at_rest, read_ave_time
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
 from ..analysis.removal import detached, held_base_ids
 from ..analysis.store import write_results
@@ -112,6 +112,8 @@ def analyze(run_dir: Path) -> dict:
         "particles": int(len(final)),
         "spacing_um": 1e6 * dx,
         "target_size_um": [1e6 * s for s in spec.target_size()],
+        # embedded: the run ended with the particle in contact and almost still (fix erodent at_rest)
+        "erodent_at_rest": bool(erodents_at_rest(run_dir / "log.lammps")),
     }
     chip = summary["removed_mass_kg"] if _cut_chip(initial, final, removed, traj, spec) else 0.0
     summary["cutting_fraction"] = cutting_fraction(chip, density * m["crater_volume"])

@@ -67,7 +67,7 @@ def member_specs(scene: Scene, sample: dict) -> list[IsolatedImpact]:
                 friction=scene.contact.friction,
                 rate_model=p.rate_model, thermal_softening=p.thermal_softening, damage=p.damage,
                 viscosity_alpha=p.viscosity_alpha, viscosity_beta=p.viscosity_beta, cfl=scene.run.cfl,
-                max_time_s=1e-6 * s.max_time_us, dump_every=s.dump_every))
+                max_time_s=1e-6 * s.max_time_us, rest_fraction=scene.run.rest_fraction, dump_every=s.dump_every))
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{where}: {exc}") from None
     return specs
@@ -125,8 +125,8 @@ def create(ensemble_dir: Path, scene: Scene, scene_file: Path) -> list[dict]:
 
 
 def statistics(summaries: list[dict]) -> dict:
-    """Mean, standard deviation, median and range of each crater quantity, and the tumbling
-    fractions, over the members that finished."""
+    """Mean, standard deviation, median and range of each crater quantity, and the fractions
+    tumbling each way, removing material and embedded (at rest), over the members that finished."""
     out = {"members": len(summaries)}
     for q in QUANTITIES:
         vals = np.array([s[q] for s in summaries if s.get(q) is not None], dtype=float)
@@ -139,6 +139,9 @@ def statistics(summaries: list[dict]) -> dict:
         out[f"fraction_tumbling_{sense}"] = senses.count(sense) / len(senses) if senses else None
     out["fraction_removing_material"] = (sum(1 for s in summaries if s.get("removed_particles", 0) > 0)
                                          / len(summaries)) if summaries else None
+    # embedded in their craters when the run ended (fix erodent at_rest); summaries before it: not
+    out["fraction_at_rest"] = (sum(1 for s in summaries if s.get("erodent_at_rest")) / len(summaries)
+                               if summaries else None)
     return out
 
 
