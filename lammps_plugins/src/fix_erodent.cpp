@@ -229,8 +229,7 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
   // the launch energies come from the definitions: a restart read later replaces the state
   launch_ke.resize(bodies.size());
   for (size_t e = 0; e < bodies.size(); ++e) launch_ke[e] = compute_array(static_cast<int>(e), 16);
-  rest_since.assign(bodies.size(), -1.0);
-  at_rest.assign(bodies.size(), 0);
+  rest.assign(bodies.size(), erosim::RestClock());
 
   if (comm->me == 0 && traj_every) {
     traj_fp = fopen(traj_file.c_str(), "w");
@@ -396,8 +395,7 @@ void FixErodent::activate_due()
       dyn[e].active = 1;
       dyn[e].checked = 0;
       dyn[e].touched = 0;
-      rest_since[e] = -1.0;
-      at_rest[e] = 0;
+      rest[e] = erosim::RestClock();
       refuse_activation_inside(static_cast<int>(e));
     }
     earlier_left = earlier_left && is_done(e);
@@ -531,15 +529,10 @@ void FixErodent::update_rest()
 {
   const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
   for (size_t e = 0; e < bodies.size(); ++e) {
-    if (at_rest[e] || !dyn[e].active) continue;
+    if (rest[e].at_rest || !dyn[e].active) continue;
     const double ke = compute_array(static_cast<int>(e), 16);
-    if (!(dyn[e].touched && dyn[e].contacts > 0 && ke < rest_fraction * launch_ke[e])) {
-      rest_since[e] = -1.0;
-      continue;
-    }
-    if (rest_since[e] < 0.0) rest_since[e] = t;
-    if (t - rest_since[e] < rest_time * (1.0 - 1e-12)) continue;
-    at_rest[e] = 1;
+    const bool resting = erosim::is_resting(dyn[e].touched != 0, dyn[e].contacts, ke, rest_fraction, launch_ke[e]);
+    if (!erosim::advance_rest(rest[e], resting, t, rest_time)) continue;
     if (comm->me == 0)
       utils::logmesg(lmp,
                      "fix erodent: erodent {} at rest at step {} (t = {:.6g} s): in contact ({} contacts) with "
@@ -1079,7 +1072,7 @@ double FixErodent::compute_vector(int n)
   if (n == 9) return substeps;
   double count = 0.0;
   for (size_t e = 0; e < dyn.size(); ++e)
-    count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : (n == 10) ? at_rest[e] : is_done(e);
+    count += (n == 4) ? dyn[e].contacts : (n == 5) ? dyn[e].active : (n == 10) ? rest[e].at_rest : is_done(e);
   return count;
 }
 
@@ -1201,8 +1194,8 @@ void FixErodent::write_restart(FILE *fp)
     const auto &b = bodies[e];
     const double vals[] = {static_cast<double>(b.id), b.x.x, b.x.y, b.x.z, b.v.x, b.v.y, b.v.z, b.q.w, b.q.x,
                            b.q.y, b.q.z, b.L.x, b.L.y, b.L.z, static_cast<double>(dyn[e].active),
-                           static_cast<double>(dyn[e].checked + 2 * dyn[e].touched), rest_since[e],
-                           static_cast<double>(at_rest[e])};
+                           static_cast<double>(dyn[e].checked + 2 * dyn[e].touched), rest[e].since,
+                           static_cast<double>(rest[e].at_rest)};
     buf.insert(buf.end(), std::begin(vals), std::end(vals));
   }
   if (comm->me == 0) {
@@ -1238,8 +1231,8 @@ void FixErodent::restart(char *raw)
     // checked + 2 touched (files written before the touched flag hold checked alone)
     dyn[e].checked = static_cast<int>(p[15]) & 1;
     dyn[e].touched = (static_cast<int>(p[15]) >> 1) & 1;
-    rest_since[e] = with_rest ? p[16] : -1.0;
-    at_rest[e] = with_rest ? static_cast<int>(p[17]) : 0;
+    rest[e].since = with_rest ? p[16] : -1.0;
+    rest[e].at_rest = with_rest && p[17] != 0.0;
   }
 }
 

@@ -10,6 +10,7 @@
 #include "fix.h"
 
 #include "geometry/erodent_spec.h"
+#include "guards/rest_clock.h"
 
 #include <cstdio>
 #include <string>
@@ -63,8 +64,7 @@ class FixErodent : public Fix {
   double rest_fraction;        // at_rest: kinetic energy below this fraction of the launch's (0: off)
   double rest_time;            // ... while in contact, for this long (s)
   std::vector<double> launch_ke;       // per erodent: kinetic energy as defined (before any restart)
-  std::vector<double> rest_since;      // per erodent: time its rest began (-1: not resting)
-  std::vector<int> at_rest;            // per erodent: came to rest in contact (latched)
+  std::vector<erosim::RestClock> rest; // per erodent: its rest in contact (guards/rest_clock.h)
   int up_axis;                 // the target's outward normal: 1 (+y) or 2 (+z); keyword up, y in 2D
   std::vector<double> tunnel_limit;    // per erodent, set in init()
   std::vector<double> body_size;       // per erodent: equivalent radius (2D: of its section)
@@ -107,7 +107,7 @@ class FixErodent : public Fix {
   bool group_start_is_clear(int e) const;
   void refuse_activation_inside(int e);
   bool has_left(size_t e) const;
-  bool is_done(size_t e) const { return at_rest[e] || has_left(e); }
+  bool is_done(size_t e) const { return rest[e].at_rest || has_left(e); }
   void update_rest();
   bool flight_misses_the_target(size_t e) const;
   bool leave_height_given() const { return leave_height > -1e299; }

@@ -1,6 +1,7 @@
 // Unit tests of the run guards in src/guards (no LAMMPS): energy drift, tunnelling depth,
-// tensile clumping.
+// tensile clumping, the rest clock of fix erodent at_rest.
 #include "guards/energy_drift.h"
+#include "guards/rest_clock.h"
 #include "guards/tensile_clump.h"
 #include "guards/tunnel_depth.h"
 
@@ -56,4 +57,30 @@ TEST(TensileClump, OnlyIntactParticlesInTension)
   EXPECT_FALSE(can_clump(+1e6, 0.0));    // compression: the EOS keeps particles apart
   EXPECT_FALSE(can_clump(-1e6, 1.0));    // failed point carries no tension
   EXPECT_DOUBLE_EQ(clump_distance_squared(0.3, 10.0), 9.0);
+}
+
+TEST(RestClock, RestsOnlyInContactBelowTheFraction)
+{
+  EXPECT_TRUE(erosim::is_resting(true, 3, 0.9, 0.01, 100.0));
+  EXPECT_FALSE(erosim::is_resting(true, 3, 1.0, 0.01, 100.0));      // at the fraction: not below
+  EXPECT_FALSE(erosim::is_resting(true, 0, 0.0, 0.01, 100.0));      // out of contact
+  EXPECT_FALSE(erosim::is_resting(false, 3, 0.0, 0.01, 100.0));     // has not struck yet
+}
+
+TEST(RestClock, AtRestAfterAnUnbrokenSpanAndLatched)
+{
+  erosim::RestClock clock;
+  // resting at t = 1, 2; broken at 3; resting again from 4: at rest at 4 + 2.5 = 6.5, not before
+  EXPECT_FALSE(erosim::advance_rest(clock, true, 1.0, 2.5));
+  EXPECT_FALSE(erosim::advance_rest(clock, true, 2.0, 2.5));
+  EXPECT_FALSE(erosim::advance_rest(clock, false, 3.0, 2.5));
+  EXPECT_LT(clock.since, 0.0);
+  EXPECT_FALSE(erosim::advance_rest(clock, true, 4.0, 2.5));
+  EXPECT_FALSE(erosim::advance_rest(clock, true, 6.0, 2.5));
+  EXPECT_TRUE(erosim::advance_rest(clock, true, 6.5, 2.5));
+  EXPECT_TRUE(clock.at_rest);
+  EXPECT_DOUBLE_EQ(clock.since, 4.0);
+  // latched: reported once, and kept when the erodent moves again
+  EXPECT_FALSE(erosim::advance_rest(clock, false, 7.0, 2.5));
+  EXPECT_TRUE(clock.at_rest);
 }
