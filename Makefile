@@ -130,7 +130,8 @@ fidelity-rows-3d: install
 # rows, assembled from the validate reports in docs/ (it runs nothing)
 FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_rhomboid_2d_120um.json \
   docs/validation_rhomboid_full3d_$(FULL3D_SPACING)um.json docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json \
-  docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_2d_40um.json \
+  docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_full3d_60um.json \
+  docs/validation_rhomboid_2d_40um.json \
   docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json \
   docs/validation_rhomboid_2d_10um_as.json
 fidelity-table: install
