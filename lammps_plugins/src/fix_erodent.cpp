@@ -382,13 +382,13 @@ void FixErodent::reset_dt()
 void FixErodent::activate_due()
 {
   const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  bool earlier_left = true;    // every erodent before e is done: struck and left, or at rest
+  bool earlier_done = true;    // every erodent before e is done: struck and left, or at rest
   for (size_t e = 0; e < bodies.size(); ++e) {
     bool due;
     if (bodies[e].activate_with_previous)    // e > 0: the parser refuses it for the first
       due = dyn[e - 1].active != 0;
     else if (bodies[e].activate_after_previous)
-      due = earlier_left && group_start_is_clear(static_cast<int>(e));
+      due = earlier_done && group_start_is_clear(static_cast<int>(e));
     else
       due = t >= bodies[e].activate_time * (1.0 - 1e-12);
     if (!dyn[e].active && due) {
@@ -398,7 +398,7 @@ void FixErodent::activate_due()
       rest[e] = erosim::RestClock();
       refuse_activation_inside(static_cast<int>(e));
     }
-    earlier_left = earlier_left && is_done(e);
+    earlier_done = earlier_done && is_done(e);
   }
 }
 
