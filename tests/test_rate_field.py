@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from erosim.analysis.rate_field import rate_field, trapezoid_weights, weighted_percentile
+from erosim.analysis.rate_field import flowing, rate_field, trapezoid_weights, weighted_percentile
 from erosim.models.flow import cowper_symonds_factor, johnson_cook_factor
 
 CS = {"cowper_symonds": lambda r: cowper_symonds_factor(r, D=6500.0, P=4.0)}
@@ -62,6 +62,25 @@ def test_frames_that_miss_the_loading_show_in_the_sampling_ratio():
     field = rate_field(times, [np.zeros(3), np.zeros(3)], np.zeros(3), np.array([0.05, 0.0, 0.0]), CS)
     assert field.sampling_ratio == 0.0
     assert math.isnan(field.rate_percentiles["p50"]) and math.isnan(field.factors["cowper_symonds"])
+
+
+def test_frames_kept_as_their_flowing_rates_give_the_same_field():
+    # 2 of 5 particles flow in the first frame, 1 in the second: dropping the three and four at
+    # rest (no weight) changes nothing, and each frame keeps only what flows
+    times = [0.0, 1e-6]
+    full = [np.array([0.0, 3e4, 0.0, 1e5, 0.0]), np.array([0.0, 0.0, 0.0, 2e5, 0.0])]
+    kept = [flowing(x) for x in full]
+    assert [len(x) for x in kept] == [2, 1]
+    a = rate_field(times, full, np.zeros(5), np.zeros(5), CS)
+    b = rate_field(times, kept, np.zeros(5), np.zeros(5), CS)
+    assert a == b
+    # weights 0.5e-6 * (3e4, 1e5, 2e5) = (0.015, 0.05, 0.1): 0.165 sampled
+    assert b.strain_sampled == pytest.approx(0.165)
+
+
+def test_a_nan_rate_is_refused_not_dropped_as_not_flowing():
+    with pytest.raises(ValueError, match="in frame 3 is not finite"):
+        flowing(np.array([1e4, np.nan, 0.0]), "frame 3")
 
 
 @pytest.mark.parametrize("times, rates, message", [

@@ -13,6 +13,10 @@ particles are not weighted further.  Reported:
   against the strain accrued between the first and last frame, ``sum_i (ep_i(end) - ep_i(0))``.
   Near 1, the frames are dense enough for the statistics; far below, the dump interval misses
   the short loading (dump more often).
+
+A particle not flowing at a frame carries no weight there, so a frame is kept as its flowing
+rates alone (:func:`flowing`): the memory goes as the plastic zone times the frames, not as the
+whole target times the frames (a 3D target of millions of particles flows in a small part).
 """
 
 from __future__ import annotations
@@ -38,6 +42,15 @@ def trapezoid_weights(times: Sequence[float]) -> np.ndarray:
     w[:-1] += 0.5 * dt
     w[1:] += 0.5 * dt
     return w
+
+
+def flowing(rates: np.ndarray, where: str = "a frame") -> np.ndarray:
+    """The positive rates of one frame (the particles accruing plastic strain there), once every
+    rate of the frame is checked to be finite (a NaN is refused, not dropped as not flowing)."""
+    r = np.asarray(rates, dtype=float).ravel()
+    if not np.all(np.isfinite(r)):
+        raise ValueError(f"rate field: a plastic strain rate in {where} is not finite")
+    return r[r > 0.0]
 
 
 def weighted_percentile(values: np.ndarray, weights: np.ndarray, q: float) -> float:
@@ -72,15 +85,14 @@ class RateField:
 
 def rate_field(times: Sequence[float], rates: Sequence[np.ndarray], ep_first: np.ndarray, ep_last: np.ndarray,
                laws: Mapping[str, Callable[[np.ndarray], np.ndarray]]) -> RateField:
-    """Statistics of the plastic strain rate over frames (each an array over the same particles)."""
+    """Statistics of the plastic strain rate over frames: each frame the rates of its particles,
+    all of them or only the flowing ones (:func:`flowing`; the others weigh nothing)."""
     if len(rates) != len(times):
         raise ValueError(f"rate field: {len(times)} frame times but {len(rates)} rate frames")
     w_t = trapezoid_weights(times)
-    r = np.stack([np.asarray(x, dtype=float) for x in rates])
-    if not np.all(np.isfinite(r)):
-        raise ValueError("rate field: a plastic strain rate is not finite")
-    weights = np.maximum(r, 0.0) * w_t[:, None]
-    flat_r, flat_w = r.ravel(), weights.ravel()
+    kept = [flowing(x, f"frame {k}") for k, x in enumerate(rates)]
+    flat_r = np.concatenate(kept)
+    flat_w = flat_r * np.repeat(w_t, [len(x) for x in kept])
     total = float(flat_w.sum())
     pct = {f"p{q}": (weighted_percentile(flat_r, flat_w, q) if total > 0.0 else math.nan) for q in PERCENTILES}
     factors = {name: (float((law(flat_r) * flat_w).sum() / total) if total > 0.0 else math.nan)

@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis import pictures
 from ..analysis.dumps import dump_series, read_frame, read_header
 from ..analysis.erodents import read_trajectories, trajectory_files
-from ..analysis.rate_field import rate_field
+from ..analysis.rate_field import flowing, rate_field
 from ..models.flow import cowper_symonds_factor, johnson_cook_factor
 from ..spec.materials import material_file, target_material
 from .rundir import write_json_atomic
@@ -68,7 +68,7 @@ def analyze_rate_field(run_dir: str | Path) -> dict:
         elif not np.array_equal(ids, frame_ids):
             raise ValueError(f"{path}: its particles differ from those of the first frame")
         times.append(pictures.step_time(traj, step))
-        rates.append(frame[COLUMN][order])
+        rates.append(flowing(frame[COLUMN], str(path)))    # the flowing particles only: memory
     ep_last = frame["d_sph_ep"][order]
     laws, constants = laws_of(scene)
     result = rate_field(times, rates, ep_first, ep_last, laws).as_dict()
