@@ -32,7 +32,7 @@ def test_plan_is_the_product_of_the_variations_and_names_a_bad_member():
         ensemble.parse_vary(["speed=3"])
 
 
-def test_ensemble_runs_and_resumes_only_what_is_missing(tmp_path):
+def test_ensemble_runs_resumes_and_reanalyses_only_what_it_must(tmp_path, capsys):
     scene = tmp_path / "tiny.toml"
     scene.write_text(TINY)
     assert cli(["ensemble", str(scene), "--vary", "physics.thermal_softening=true,false", "--workers", "2",
@@ -50,6 +50,22 @@ def test_ensemble_runs_and_resumes_only_what_is_missing(tmp_path):
     assert set(again) == {"0", "1"}
     assert kept.stat().st_mtime_ns == stamp                     # member 0 was not recomputed
     assert again["1"]["summary"]["depth_um"] == pytest.approx(results["1"]["summary"]["depth_um"], rel=1e-9)
+    # reanalyse: nothing runs, the finished members are analysed again, their launch's seconds kept
+    log = edir / "member-0000" / "log.lammps"
+    log_stamp = log.stat().st_mtime_ns
+    spoilt = json.loads(kept.read_text())
+    wall = spoilt["wall_seconds"]
+    spoilt["depth_um"] = -1.0
+    kept.write_text(json.dumps(spoilt))
+    (edir / "member-0001" / "lammps.finished.json").unlink()         # as if member 1 had not finished
+    assert cli(["ensemble", "--resume", str(edir), "--reanalyze"]) == 0
+    fresh = json.loads((edir / "results.json").read_text())
+    assert fresh["0"]["summary"]["depth_um"] == pytest.approx(results["0"]["summary"]["depth_um"], rel=1e-9)
+    assert fresh["0"]["summary"]["wall_seconds"] == wall and "reanalysed_with" in fresh["0"]["summary"]
+    assert "reanalysed_with" not in fresh["1"]["summary"]               # kept as it was
+    assert log.stat().st_mtime_ns == log_stamp
+    assert cli(["ensemble", str(scene), "--reanalyze"]) == 2
+    assert "--reanalyze: give --resume DIR" in capsys.readouterr().err
 
 
 def test_ensemble_job_array(tmp_path):

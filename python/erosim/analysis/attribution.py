@@ -132,7 +132,7 @@ def _window(rows: np.ndarray, stage: Stage) -> np.ndarray:
 
 def attribute(stages: list[Stage], trajectories: dict[int, np.ndarray], shapes: dict[int, ErodentShape],
               anchor_ids: np.ndarray, spacing: float, original_surface: float, particle_mass: float,
-              link: float | None = None) -> list[dict]:
+              link: float | None = None, bonds: np.ndarray | None = None) -> list[dict]:
     """Fragments removed in each stage, attributed and classified (rules in the module doc)."""
     dx = spacing
     ever_removed: set[int] = set()
@@ -140,7 +140,7 @@ def attribute(stages: list[Stage], trajectories: dict[int, np.ndarray], shapes: 
     for stage in stages:
         ids = np.asarray(stage.ids).astype(int)
         anchors = np.isin(ids, anchor_ids)
-        removed, labels = detached(stage.after, stage.damage_after, anchors, dx, link)
+        removed, labels = detached(stage.after, stage.damage_after, anchors, dx, link, ids=ids, bonds=bonds)
         previously = np.isin(ids, list(ever_removed))
         new = removed & ~previously
         ever_removed.update(ids[removed].tolist())

@@ -1,11 +1,21 @@
 """Removed material: particles no longer attached to the target through intact material.
 
-Attachment runs through intact particles (damage < 1) closer than ``link`` (default 1.5
-spacings): the intact particles connected in this way to the base of the target (the given
-anchor particles, e.g. the bottom layer) are attached.  A failed particle belongs to the target
-when its nearest intact neighbour within ``link`` is attached; a failed particle with no intact
-neighbour, or whose nearest one is detached, is removed.  Each detached cluster is one removed
-fragment.
+Attachment runs through intact particles (damage < 1).  Two intact particles are linked when
+they are closer than ``link`` (default 1.5 spacings) now, or when they were bonded at the start
+(closer than ``link`` in the initial frame, :func:`initial_bonds`) and still interact: closer
+than the kernel support 2h.  A bond held by intact material in tension outlasts the 1.5-spacing
+link (an intact particle stretched to 1.52 spacings from its neighbours in a crater floor still
+feels them through the kernel); past the support it feels nothing and the bond is broken.  The
+intact particles connected in this way to the base of the target (the given anchor particles,
+e.g. the bottom layer) are attached.  A failed particle belongs to the target when its nearest
+intact neighbour within ``link`` is attached; a failed particle with no intact neighbour, or whose
+nearest one is detached, is removed.  Each detached cluster is one removed fragment.
+
+Failed particles carry no bonds: they hold to the target by pressure alone, so they follow their
+nearest intact neighbour.  Whether one in contact is flying off cannot be told from its velocity
+in one frame: at the end of the rhomboid runs at 20 um the separation speeds of failed particles
+from their intact neighbours run from 0 to 16 m/s without a gap, while intact neighbours in the
+ringing target part at up to 5 m/s (99.9th percentile), so any escape speed would be a tuning knob.
 """
 
 from __future__ import annotations
@@ -15,17 +25,58 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+# the templates' kernel: smoothing length h = 1.2 spacings (pair_style sph/solid $(1.2*v_DX)),
+# so particles interact within 2h = 2.4 spacings
+KERNEL_SUPPORT = 2.4
+LINK = 1.5
+
+
+def initial_bonds(ids: np.ndarray, positions: np.ndarray, spacing: float, link: float | None = None) -> np.ndarray:
+    """The material's bonds: id pairs (M, 2) of the particles closer than ``link`` (default 1.5
+    spacings: the nearest and the diagonal neighbours of a lattice) in the initial frame."""
+    link = link or LINK * spacing
+    ids = np.asarray(ids).astype(np.int64)
+    pairs = cKDTree(np.asarray(positions, dtype=float)).query_pairs(link, output_type="ndarray")
+    return ids[pairs] if len(pairs) else np.empty((0, 2), np.int64)
+
+
+def _bond_indices(ids: np.ndarray, bonds: np.ndarray) -> np.ndarray:
+    """The bonds as index pairs into ``ids``; bonds of particles the frame does not hold are dropped."""
+    ids = np.asarray(ids).astype(np.int64)
+    order = np.argsort(ids)
+    where = np.searchsorted(ids[order], bonds)
+    where = np.minimum(where, len(ids) - 1)
+    index = order[where]
+    present = np.all(ids[index] == bonds, axis=1)
+    return index[present]
+
 
 def detached(positions: np.ndarray, damage: np.ndarray, anchors: np.ndarray, spacing: float,
-             link: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Boolean mask of removed particles and a fragment label per particle (-1: attached)."""
-    link = link or 1.5 * spacing
+             link: float | None = None, *, ids: np.ndarray | None = None, bonds: np.ndarray | None = None,
+             support: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Boolean mask of removed particles and a fragment label per particle (-1: attached).
+
+    ``bonds`` (id pairs from :func:`initial_bonds`, with the frame's ``ids``) keep intact pairs
+    linked while they are closer than ``support`` (default the kernel support, 2.4 spacings);
+    without them only the present distance links."""
+    link = link or LINK * spacing
+    support = support or KERNEL_SUPPORT * spacing
+    positions = np.asarray(positions, dtype=float)
     n = len(positions)
-    intact = damage < 1.0
+    intact = np.asarray(damage) < 1.0
     tree = cKDTree(positions)
     pairs = tree.query_pairs(link, output_type="ndarray")
+    pairs = pairs.reshape(-1, 2)
+    if bonds is not None and len(bonds):
+        if ids is None or len(ids) != n:
+            raise ValueError(f"detached: bonds need the ids of the frame's {n} particles")
+        b = _bond_indices(ids, np.asarray(bonds, dtype=np.int64))
+        b = b[intact[b[:, 0]] & intact[b[:, 1]]]
+        held = b[np.linalg.norm(positions[b[:, 0]] - positions[b[:, 1]], axis=1) < support]
+    else:
+        held = np.empty((0, 2), np.int64)
     both = intact[pairs[:, 0]] & intact[pairs[:, 1]]
-    p = pairs[both]
+    p = np.vstack([pairs[both], held])
     graph = coo_matrix((np.ones(len(p)), (p[:, 0], p[:, 1])), shape=(n, n))
     _, comp = connected_components(graph, directed=False)
     attached_comps = set(comp[anchors & intact])
@@ -41,9 +92,13 @@ def detached(positions: np.ndarray, damage: np.ndarray, anchors: np.ndarray, spa
     removed = ~attached
     labels = np.full(n, -1)
     if removed.any():
+        # a fragment holds together by the same links (its stretched bonds included)
         sub = np.nonzero(removed)[0]
-        rp = cKDTree(positions[sub]).query_pairs(link, output_type="ndarray")
-        g = coo_matrix((np.ones(len(rp)), (rp[:, 0], rp[:, 1])), shape=(len(sub), len(sub)))
+        local = np.full(n, -1)
+        local[sub] = np.arange(len(sub))
+        edges = np.vstack([pairs, held])
+        edges = local[edges[removed[edges[:, 0]] & removed[edges[:, 1]]]]
+        g = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(len(sub), len(sub)))
         _, frag = connected_components(g, directed=False)
         labels[sub] = frag
     return removed, labels

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .dumps import DumpFrame
-from .removal import detached, held_base_ids
+from .removal import detached, held_base_ids, initial_bonds
 from .roughness import areal_roughness
 from .surface import crater_metrics_3d, height_map, scan_limits, top_face_edges
 
@@ -29,7 +29,9 @@ def analyze_frame(final: DumpFrame, spacing: float, initial: DumpFrame | None = 
     pos = final.stack("x", "y", "z")
     damage = final["d_sph_D"] if "d_sph_D" in final.columns else np.zeros(len(pos))
     base_ids = held_base_ids(ref["id"], ref["z"], dx)
-    gone, labels = detached(pos, damage, np.isin(final["id"], base_ids), dx)
+    # the material's bonds come from the initial frame; without one, present distances alone link
+    bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), dx) if initial is not None else None
+    gone, labels = detached(pos, damage, np.isin(final["id"], base_ids), dx, ids=final["id"], bonds=bonds)
     keep = ~gone
     bounds = (float(ref["x"].min() - 0.5 * dx), float(ref["x"].max() + 0.5 * dx),
               float(ref["y"].min() - 0.5 * dx), float(ref["y"].max() + 0.5 * dx))

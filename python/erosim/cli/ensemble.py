@@ -1,5 +1,7 @@
 """``erosim ensemble scene.toml --vary table.key=v1,v2 ...``: independent runs over a process pool
-(or a scheduler job array with --scheduler), resumable with ``--resume DIR``."""
+(or a scheduler job array with --scheduler), resumable with ``--resume DIR``; ``--resume DIR
+--reanalyze`` analyses the finished members again and runs nothing (also the statistics of an
+unfinished sample so far)."""
 
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ def add_parser(sub):
     p.add_argument("--resume", help="ensemble directory to complete")
     p.add_argument("--scheduler", choices=["slurm", "pbs"], help="write a job array instead of running")
     p.add_argument("--walltime", default="01:00:00")
+    p.add_argument("--reanalyze", action="store_true",
+                   help="with --resume: analyse the finished members again with this version, run nothing")
     p.add_argument("--mpi", action="store_true",
                    help="run the members over MPI ranks (mpi4py): start as mpiexec -n N erosim ensemble ... --mpi")
 
@@ -31,6 +35,8 @@ def main(args) -> int:
     if args.mpi and not args.resume:
         raise ValueError("--mpi: create the ensemble first (without --mpi), then run it with "
                          "mpiexec -n N erosim ensemble --resume DIR --mpi, so that one rank plans it")
+    if args.reanalyze and (not args.resume or args.mpi or args.scheduler):
+        raise ValueError("--reanalyze: give --resume DIR (an ensemble directory), without --mpi or --scheduler")
     if args.resume:
         ensemble_dir = Path(args.resume)
         if not (ensemble_dir / "plan.json").is_file():
@@ -60,8 +66,11 @@ def main(args) -> int:
         write_text_atomic(ensemble_dir / "job.sh", job_script(req))
         print(f"job array of {n} members: {ensemble_dir / 'job.sh'}")
         return 0
-    results = ensemble.run(ensemble_dir, workers=args.workers, progress=not args.mpi,
-                           executor="mpi" if args.mpi else "process")
+    if args.reanalyze:
+        results = ensemble.reanalyze(ensemble_dir)
+    else:
+        results = ensemble.run(ensemble_dir, workers=args.workers, progress=not args.mpi,
+                               executor="mpi" if args.mpi else "process")
     if args.mpi:
         from mpi4py import MPI
 
@@ -72,5 +81,7 @@ def main(args) -> int:
 
         sample_impacts.finish(ensemble_dir, results)
     failed = [k for k, v in results.items() if "error" in v]
-    print(f"{len(results) - len(failed)} member(s) done, {len(failed)} failed; results: {ensemble_dir / 'results.json'}")
+    waiting = len(plan["members"]) - len(results)
+    print(f"{len(results) - len(failed)} member(s) done, {len(failed)} failed"
+          f"{f', {waiting} not run' if waiting else ''}; results: {ensemble_dir / 'results.json'}")
     return 1 if failed else 0

@@ -2,7 +2,8 @@
 process pool or over MPI ranks (mpi4py), resume.  Each member is an ordinary run directory member-NNNN inside the ensemble
 directory; plan.json says what every member varies, results.json collects the summaries as
 they finish (written atomically after each), so an interrupted ensemble loses nothing finished
-and `resume` runs only what is missing."""
+and `resume` runs only what is missing; `reanalyze` runs nothing and analyses the finished
+members again (after a change to the analysis)."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from pathlib import Path
 from ..atomic import remove_stale_temporaries
 from ..spec.scene import Scene, SceneError
 from . import isolated, single_impact
-from .rundir import new_run_dir, write_json_atomic
+from .rundir import new_run_dir, versions, write_json_atomic
 
 
 def parse_vary(items: list[str]) -> list[tuple[str, list]]:
@@ -88,6 +89,50 @@ def _run_member(ensemble_dir: str, entry: dict) -> dict:
     summary["cpu_seconds"] = single_impact.cpu_seconds(run_dir)
     write_json_atomic(run_dir / "summary.json", summary)
     return summary
+
+
+def _analyze_member(run_dir: Path, kind: str | None) -> dict:
+    return isolated.analyze(run_dir) if kind == isolated.KIND else single_impact.analyze(run_dir)
+
+
+def reanalyze(ensemble_dir: str | Path, progress: bool = True) -> dict:
+    """Every member whose LAMMPS run finished, analysed again with this version; nothing is run.
+    A member keeps the wall and CPU seconds of its launch and is marked ``reanalysed_with`` this
+    version.  Members that have not finished keep what results.json held for them (an error, or
+    nothing).  Writes and returns results.json's content."""
+    ensemble_dir = Path(ensemble_dir)
+    members = json.loads((ensemble_dir / "plan.json").read_text())["members"]
+    results_path = ensemble_dir / "results.json"
+    results = json.loads(results_path.read_text()) if results_path.exists() else {}
+    finished = [m for m in members
+                if single_impact.finished_marker(ensemble_dir / f"member-{m['member']:04d}").is_file()]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(finished), desc="reanalyse", unit="member")
+    now = versions()
+    for m in finished:
+        run_dir = ensemble_dir / f"member-{m['member']:04d}"
+        marker = json.loads(single_impact.finished_marker(run_dir).read_text())
+        old_path = run_dir / "summary.json"
+        old = json.loads(old_path.read_text()) if old_path.is_file() else {}
+        try:
+            summary = _analyze_member(run_dir, m.get("kind"))
+        except Exception as exc:     # one member's torn dump does not stop the others
+            results[str(m["member"])] = {"variations": m["variations"], "error": f"reanalysis: {exc}"}
+        else:
+            summary["wall_seconds"] = old.get("wall_seconds", marker.get("wall_seconds"))
+            if "cpu_seconds" in old:
+                summary["cpu_seconds"] = old["cpu_seconds"]
+            summary["reanalysed_with"] = now
+            write_json_atomic(old_path, summary)
+            results[str(m["member"])] = {"variations": m["variations"], "summary": summary}
+        if bar:
+            bar.update(1)
+    if bar:
+        bar.close()
+    write_json_atomic(results_path, results)
+    return results
 
 
 def create(out: str | Path, base: dict, vary: list[tuple[str, list]], members: list[dict] | None = None,

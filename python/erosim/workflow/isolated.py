@@ -17,7 +17,7 @@ from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import max_drift_percent
 from ..analysis.lammps_output import erodents_at_rest, read_ave_time
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
-from ..analysis.removal import detached, held_base_ids
+from ..analysis.removal import detached, held_base_ids, initial_bonds
 from ..analysis.store import write_results
 from ..analysis.surface import height_map, isolated_crater_metrics_3d, scan_limits, top_face_edges
 from ..analysis.tumbling import tumbling
@@ -69,7 +69,8 @@ def analyze(run_dir: Path) -> dict:
     final = read_dump(run_dir / "target_final.dump")
     traj = read_table(run_dir / "erodent.txt")
     base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 4], dx)
-    removed, labels = detached(final[:, 2:5], final[:, 10], np.isin(final[:, 0].astype(int), base_ids), dx)
+    removed, labels = detached(final[:, 2:5], final[:, 10], np.isin(final[:, 0].astype(int), base_ids), dx,
+                               ids=final[:, 0], bonds=initial_bonds(initial[:, 0], initial[:, 2:5], dx))
     original = float(initial[:, 4].max() + 0.5 * dx)
     lx, ly, _ = spec.target_size()
     kept = final[~removed]

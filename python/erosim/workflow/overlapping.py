@@ -22,7 +22,7 @@ from ..analysis.dose import steady_state_rate
 from ..analysis.dumps import read_frame
 from ..analysis.energy import drift, energy_histories
 from ..analysis.erodents import COL, read_trajectories, trajectory_files
-from ..analysis.removal import detached, held_base_ids
+from ..analysis.removal import detached, held_base_ids, initial_bonds
 from ..analysis.store import write_results
 from ..analysis.surface3d import analyze_frame
 from ..analysis.tumbling import tumbling
@@ -68,13 +68,15 @@ def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=No
     dx = spec.spacing_m
     initial = initial if initial is not None else read_frame(run_dir / "target_initial.dump", INITIAL_COLUMNS)
     base_ids = held_base_ids(initial["id"], initial["z"], dx)
+    bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), dx)
     particle_mass = target_material(spec.target_material).density * dx ** 3
     records = group_ends(run_dir)
     ends = {g: r.time_s for g, r in records.items()}
     rows = []
     for g in range(1, completed_groups(run_dir) + 1):
         f = read_frame(run_dir / f"target_group_{g}.dump", DUMP_COLUMNS)
-        removed, labels = detached(f.stack("x", "y", "z"), f["d_sph_D"], np.isin(f["id"], base_ids), dx)
+        removed, labels = detached(f.stack("x", "y", "z"), f["d_sph_D"], np.isin(f["id"], base_ids), dx,
+                                   ids=f["id"], bonds=bonds)
         rows.append({"group": g, "erodents": min(g * spec.group_size, spec.n_particles),
                      "erodent_mass_kg": spec.launched_mass_kg(g), "removed_particles": int(removed.sum()),
                      "removed_mass_kg": float(removed.sum()) * particle_mass,

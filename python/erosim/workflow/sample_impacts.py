@@ -8,6 +8,7 @@ fraction tumbling forward)."""
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -173,6 +174,10 @@ def finish(ensemble_dir: Path, results: dict) -> dict:
     summaries = [r["summary"] for _, r in sorted(results.items(), key=lambda kv: int(kv[0])) if "summary" in r]
     stats = statistics(summaries)
     stats["failed_members"] = sorted(int(k) for k, r in results.items() if "error" in r)
+    # an unfinished sample (ensemble --reanalyze part way) says how far it got and which members
+    planned = json.loads((ensemble_dir / "plan.json").read_text())["members"]
+    stats["members_planned"] = len(planned)
+    stats["member_ids"] = sorted(int(k) for k, r in results.items() if "summary" in r)
     write_json_atomic(ensemble_dir / "statistics.json", stats)
     if summaries:
         plot_distributions(summaries, ensemble_dir / "distributions.png")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.dumps import dump_is_complete, read_dump
-from ..analysis.removal import detached, held_base_ids
+from ..analysis.removal import detached, held_base_ids, initial_bonds
 from ..atomic import write_text_atomic
 from ..inputs.render import render_to
 from ..spec.sequence import SequenceImpacts
@@ -177,6 +177,7 @@ def dose_curve(run_dir: Path) -> dict:
     dx = s.spacing_m
     initial = read_dump(run_dir / "target_initial.dump")
     base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 3], dx)
+    bonds = initial_bonds(initial[:, 0], initial[:, 2:4], dx)
     short = s.long_diagonal_m * np.tan(np.radians(90.0 - s.angularity_deg))
     erodent_mass = s.erodent_density * 0.5 * s.long_diagonal_m * short * s.thickness_m
     particle_mass = s.material().density * dx * dx * s.thickness_m
@@ -186,7 +187,7 @@ def dose_curve(run_dir: Path) -> dict:
     for g in range(1, completed_groups(run_dir) + 1):
         d = read_dump(run_dir / f"target_group_{g}.dump")
         anchors = np.isin(d[:, 0].astype(int), base_ids)
-        removed, labels = detached(d[:, 2:4], d[:, 8], anchors, dx)
+        removed, labels = detached(d[:, 2:4], d[:, 8], anchors, dx, ids=d[:, 0], bonds=bonds)
         count = planned_erodents(spec, g)
         end = ends.get(g)
         rows.append({"group": g, "erodents": count, "erodent_mass_kg": erodent_mass * count,

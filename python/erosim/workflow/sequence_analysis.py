@@ -17,7 +17,7 @@ from ..analysis.dumps import read_frame
 from ..analysis.energy import drift, energy_histories
 from ..analysis.impact_craters import impact_crater
 from ..analysis.erodents import COL, impact_states, read_trajectories, run_erodent_shapes, trajectory_files
-from ..analysis.removal import detached, held_base_ids
+from ..analysis.removal import detached, held_base_ids, initial_bonds
 from ..analysis.roughness import profile_roughness
 from ..analysis.store import write_results
 from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, scan_limits, top_face_edges,
@@ -79,8 +79,8 @@ def dominant_mechanism(fragments: list[dict]) -> str:
     return MECHANISM_NAMES[max(mass, key=mass.get)]
 
 
-def group_craters(st: list[Stage], anchor_ids, top_edges, dx: float, half_width: float, thickness: float
-                  ) -> list[dict]:
+def group_craters(st: list[Stage], anchor_ids, top_edges, dx: float, half_width: float, thickness: float,
+                  bonds: np.ndarray | None = None) -> list[dict]:
     """Per launch group: the crater it added to the surface (erosim.analysis.impact_craters),
     both profiles without detached material, on the cells of the top face that both frames
     cover (``top_edges`` from :func:`erosim.analysis.surface.top_face_edges`)."""
@@ -88,7 +88,7 @@ def group_craters(st: list[Stage], anchor_ids, top_edges, dx: float, half_width:
     attached_before = np.ones(len(st[0].ids), bool)
     for stage in st:
         anchors = np.isin(stage.ids, anchor_ids)
-        gone, _ = detached(stage.after, stage.damage_after, anchors, dx)
+        gone, _ = detached(stage.after, stage.damage_after, anchors, dx, ids=stage.ids, bonds=bonds)
         [(lo_b, hi_b)] = scan_limits(top_edges, stage.ids[attached_before], stage.before[attached_before], dx,
                                      [(-half_width, half_width)])
         [(lo_a, hi_a)] = scan_limits(top_edges, stage.ids[~gone], stage.after[~gone], dx,
@@ -120,8 +120,9 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     if not st:
         raise RuntimeError(f"{run_dir}: no launch group is complete yet (see lammps.out)")
     # 2D trajectories are per unit thickness; fragments per unit thickness too, then x thickness
-    fragments = attribute(st, trajectories, shapes, anchor_ids, dx, original, particle_mass)
-    craters = group_craters(st, anchor_ids, top_edges, dx, 0.5 * spec.target_size()[0], s.thickness_m)
+    bonds = initial_bonds(initial["id"], initial.stack("x", "y"), dx)
+    fragments = attribute(st, trajectories, shapes, anchor_ids, dx, original, particle_mass, bonds=bonds)
+    craters = group_craters(st, anchor_ids, top_edges, dx, 0.5 * spec.target_size()[0], s.thickness_m, bonds)
     impacts = []
     not_launched = []
     stopped = sequence.held_back(run_dir)
@@ -153,7 +154,8 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
         fit = None
     # surface after the last group, without detached material
     last = read_frame(run_dir / f"target_group_{st[-1].group}.dump", list(COLUMNS))
-    gone, _ = detached(last.stack("x", "y"), last["d_sph_D"], np.isin(last["id"].astype(int), anchor_ids), dx)
+    gone, _ = detached(last.stack("x", "y"), last["d_sph_D"], np.isin(last["id"].astype(int), anchor_ids), dx,
+                       ids=last["id"], bonds=bonds)
     half = 0.5 * spec.target_size()[0]
     centres, profile = top_face_profile(top_edges, last["id"][~gone].astype(int), last.stack("x", "y")[~gone], dx,
                                         -half, half)

@@ -10,7 +10,7 @@ import numpy as np
 from ..analysis.attribution import Stage, attribute, totals
 from ..analysis.dumps import read_frame
 from ..analysis.erodents import COL, read_trajectories, run_erodent_shapes, trajectory_files
-from ..analysis.removal import held_base_ids
+from ..analysis.removal import held_base_ids, initial_bonds
 from .rundir import write_json_atomic
 
 COLUMNS = ("id", "x", "y", "d_sph_D")
@@ -35,7 +35,8 @@ def single_impact_fragments(run_dir: Path, spec) -> dict:
     mass = spec.represented_particle_mass_kg()
     anchors = held_base_ids(ids, initial["y"], dx)
     fragments = attribute([stage], trajectories, run_erodent_shapes(run_dir), anchors, dx,
-                          float(initial["y"].max() + 0.5 * dx), mass)
+                          float(initial["y"].max() + 0.5 * dx), mass,
+                          bonds=initial_bonds(ids, stage.before, dx))
     write_json_atomic(run_dir / "fragments.json", {"fragments": fragments})
     from .sequence_analysis import dominant_mechanism
 

@@ -16,7 +16,7 @@ from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import energy_columns, max_drift_percent
 from ..analysis.lammps_output import erodents_at_rest, memory_mb as memory_mb_of, mpi_ranks, read_thermo
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
-from ..analysis.removal import detached, held_base_ids
+from ..analysis.removal import detached, held_base_ids, initial_bonds
 from ..analysis.store import write_results
 from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, height_map,
                                 isolated_crater_metrics_3d, scan_limits, top_face_edges, top_face_profile)
@@ -251,7 +251,10 @@ def analyze(run_dir: Path) -> dict:
     # a slice's layers stand for the same section (removal links them in x, y); in full 3D the
     # links run in space (x, y, z: the last column of the dumps)
     removal_columns = [2, 3, final.shape[1] - 1] if spec.whole_thickness else [2, 3]
-    removed, _ = detached(final[:, removal_columns], final[:, 8], np.isin(final[:, 0].astype(int), base_ids), dx)
+    bond_columns = [2, 3, initial.shape[1] - 1] if spec.whole_thickness else [2, 3]
+    bonds = initial_bonds(initial[:, 0], initial[:, bond_columns], dx)
+    removed, _ = detached(final[:, removal_columns], final[:, 8], np.isin(final[:, 0].astype(int), base_ids), dx,
+                          ids=final[:, 0], bonds=bonds)
     removed_count = int(removed.sum())
     original = float(initial[:, 3].max() + 0.5 * dx)
     half = 0.5 * spec.target_size()[0]
