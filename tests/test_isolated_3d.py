@@ -119,6 +119,21 @@ def test_statistics_over_hand_made_summaries():
     assert sample_impacts.statistics(rows)["fraction_at_rest"] == 0.25
 
 
+def test_statistics_of_an_unfinished_sample_say_how_far_it_got(tmp_path):
+    """Three of five members finished, one failed, one not run: the statistics cover the three
+    and name them (erosim ensemble --resume DIR --reanalyze on a sample part way)."""
+    (tmp_path / "plan.json").write_text(json.dumps({"kind": "sample_3d", "members": [{"member": k} for k in range(5)]}))
+    results = {str(k): {"variations": {}, "summary": {"depth_um": d, "crater_volume_um3": 10.0 * d,
+                                                      "tumbling": "forward"}}
+               for k, d in [(0, 3.0), (2, 6.0), (4, 9.0)]}
+    results["1"] = {"variations": {}, "error": "LAMMPS stopped"}
+    stats = sample_impacts.finish(tmp_path, results)
+    assert stats["members"] == 3 and stats["members_planned"] == 5
+    assert stats["member_ids"] == [0, 2, 4] and stats["failed_members"] == [1]
+    assert stats["depth_um"]["mean"] == 6.0
+    assert json.loads((tmp_path / "statistics.json").read_text())["members_planned"] == 5
+
+
 def test_ready_sample_scenes_load():
     for path in SAMPLE_3D_SCENES:
         scene = load_scene(path)
