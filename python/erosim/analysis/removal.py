@@ -4,8 +4,8 @@ Attachment runs through intact particles (damage < 1).  Two intact particles are
 they are closer than ``link`` (default 1.5 spacings) now, or when they were bonded at the start
 (closer than ``link`` in the initial frame, :func:`initial_bonds`) and still interact: closer
 than the kernel support 2h.  A bond held by intact material in tension outlasts the 1.5-spacing
-link (an intact particle stretched to 1.52 spacings from its neighbours in a crater floor still
-feels them through the kernel); past the support it feels nothing and the bond is broken.  The
+link (intact particles dragged down a crater wall and stretched to 1.51 spacings from the
+floor still feel it through the kernel); past the support it feels nothing and the bond is broken.  The
 intact particles connected in this way to the base of the target (the given anchor particles,
 e.g. the bottom layer) are attached.  A failed particle belongs to the target when its nearest
 intact neighbour within ``link`` is attached; a failed particle with no intact neighbour, or whose
@@ -14,8 +14,9 @@ nearest one is detached, is removed.  Each detached cluster is one removed fragm
 Failed particles carry no bonds: they hold to the target by pressure alone, so they follow their
 nearest intact neighbour.  Whether one in contact is flying off cannot be told from its velocity
 in one frame: at the end of the rhomboid runs at 20 um the separation speeds of failed particles
-from their intact neighbours run from 0 to 16 m/s without a gap, while intact neighbours in the
-ringing target part at up to 5 m/s (99.9th percentile), so any escape speed would be a tuning knob.
+from their intact neighbours (the least over those within ``link``) run from 0 to 16 m/s without a
+gap, and intact neighbours in the ringing target part at 2-12 m/s (99.9th percentile of each run;
+the fastest pairs at 14-52 m/s): any escape speed would be a tuning knob, so there is none.
 """
 
 from __future__ import annotations
@@ -43,6 +44,8 @@ def initial_bonds(ids: np.ndarray, positions: np.ndarray, spacing: float, link: 
 def _bond_indices(ids: np.ndarray, bonds: np.ndarray) -> np.ndarray:
     """The bonds as index pairs into ``ids``; bonds of particles the frame does not hold are dropped."""
     ids = np.asarray(ids).astype(np.int64)
+    if not len(ids):
+        return np.empty((0, 2), np.int64)
     order = np.argsort(ids)
     where = np.searchsorted(ids[order], bonds)
     where = np.minimum(where, len(ids) - 1)
@@ -64,9 +67,7 @@ def detached(positions: np.ndarray, damage: np.ndarray, anchors: np.ndarray, spa
     positions = np.asarray(positions, dtype=float)
     n = len(positions)
     intact = np.asarray(damage) < 1.0
-    tree = cKDTree(positions)
-    pairs = tree.query_pairs(link, output_type="ndarray")
-    pairs = pairs.reshape(-1, 2)
+    pairs = cKDTree(positions).query_pairs(link, output_type="ndarray").reshape(-1, 2)
     if bonds is not None and len(bonds):
         if ids is None or len(ids) != n:
             raise ValueError(f"detached: bonds need the ids of the frame's {n} particles")
