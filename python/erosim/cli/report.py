@@ -3,23 +3,30 @@
 
 ``erosim report fidelity RP.json SPH2D.json SLICE.json -o docs/fidelity_table.md``: the rungs of
 the fidelity ladder side by side on the same rows (errors, mechanisms, tumbling, CPU cost), one
-`erosim validate` report per rung."""
+`erosim validate` report per rung.
+
+``erosim report sample ENSEMBLE_DIR -o docs/sample.md [--notes NOTES.md]``: the record of a
+sample of isolated impacts (a sample_3d ensemble, finished or part way) beside the measured
+figures, with its distributions and a JSON of the figures."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from ..analysis import fidelity_table
+from ..analysis import fidelity_table, sample_report
 from ..analysis.validation_report import markdown
 from ..spec.rhomboid import RHOMBOID_CASES
 
 
 def add_parser(sub):
-    p = sub.add_parser("report", help="write a Markdown report from validation reports")
-    p.add_argument("kind", choices=["validation", "fidelity"],
-                   help="validation: one report in detail; fidelity: several rungs side by side")
-    p.add_argument("report", nargs="+", help="JSON written by erosim validate (fidelity: one per rung)")
+    p = sub.add_parser("report", help="write a Markdown report from validation reports or a sample ensemble")
+    p.add_argument("kind", choices=["validation", "fidelity", "sample"],
+                   help="validation: one report in detail; fidelity: several rungs side by side; "
+                        "sample: a sample_3d ensemble directory")
+    p.add_argument("report", nargs="+",
+                   help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory)")
+    p.add_argument("--notes", help="sample: a Markdown file whose lines go under Notes (default: keep the earlier ones)")
     p.add_argument("--cases", default=str(RHOMBOID_CASES),
                    help="the CSV validated (for the reference model's columns); default: the packaged one")
     p.add_argument("--title")
@@ -43,6 +50,17 @@ def read_report(name: str) -> dict:
 
 
 def main(args) -> int:
+    if args.kind == "sample":
+        if len(args.report) != 1:
+            raise ValueError(f"erosim report sample: give one ensemble directory (got {len(args.report)})")
+        notes = None
+        if args.notes:
+            if not Path(args.notes).is_file():
+                raise FileNotFoundError(f"--notes {args.notes}: file not found")
+            notes = Path(args.notes).read_text().rstrip("\n").splitlines()
+        out = sample_report.markdown(Path(args.report[0]), Path(args.output), args.title, notes)
+        print(f"erosim report: {out}")
+        return 0
     reports = [read_report(name) for name in args.report]
     if args.kind == "validation":
         if len(reports) != 1:

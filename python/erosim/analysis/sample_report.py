@@ -1,0 +1,141 @@
+"""A Markdown record of a sample of isolated impacts (a ``sample_3d`` ensemble, finished or not):
+the statistics of the members done, beside what the reference study measured and reported
+(``data/blasting_conditions.toml [non_overlapping]``), with the distributions figure and a JSON
+of the figures beside the Markdown.  ``erosim report sample ENSEMBLE_DIR -o docs/NAME.md``."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import write_text_atomic
+from ..spec.rhomboid import DATA
+from ..workflow.rundir import write_json_atomic
+from ..workflow.sample_impacts import plot_distributions, statistics
+
+BLASTING_CONDITIONS = DATA / "blasting_conditions.toml"
+ROWS = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
+        ("pile-up volume (um^3)", "pileup_volume_um3"), ("lip height (um)", "lip_um"),
+        ("rebound speed (m/s)", "rebound_speed_mps")]
+
+
+def reference(path: Path = BLASTING_CONDITIONS) -> dict:
+    """What the reference study measured and reported for isolated impacts of the sample."""
+    return tomllib.loads(Path(path).read_text())["non_overlapping"]
+
+
+def member_summaries(ensemble_dir: Path) -> tuple[dict, list[int], list[dict]]:
+    """The plan, and the ids and summaries of the members done (those with a summary.json)."""
+    ensemble_dir = Path(ensemble_dir)
+    plan_path = ensemble_dir / "plan.json"
+    if not plan_path.is_file():
+        raise FileNotFoundError(f"{ensemble_dir}: not an ensemble directory (no plan.json)")
+    plan = json.loads(plan_path.read_text())
+    if plan.get("kind") != "sample_3d":
+        raise ValueError(f"{ensemble_dir}: not a sample_3d ensemble (plan kind {plan.get('kind')!r})")
+    ids, summaries = [], []
+    for m in plan["members"]:
+        path = ensemble_dir / f"member-{m['member']:04d}" / "summary.json"
+        if path.is_file():
+            ids.append(int(m["member"]))
+            summaries.append(json.loads(path.read_text()))
+    return plan, ids, summaries
+
+
+def _fmt(v: float) -> str:
+    if v == 0:
+        return "0"
+    if abs(v) >= 1000:
+        return f"{v:,.0f}".replace(",", " ")
+    return f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
+
+
+def figures(ensemble_dir: Path, ref: dict | None = None) -> dict:
+    """Statistics of the members done, with the counts against the measured depth range and the cost."""
+    plan, ids, summaries = member_summaries(ensemble_dir)
+    if not summaries:
+        raise ValueError(f"{ensemble_dir}: no member has finished yet (no member-*/summary.json)")
+    ref = ref or reference()
+    scene = plan["scene"]
+    low, high = ref["crater_depths_um"]
+    depths = np.array([s["depth_um"] for s in summaries], dtype=float)
+    wall = [s["wall_seconds"] for s in summaries if s.get("wall_seconds") is not None]
+    out = statistics(summaries)
+    out.update({
+        "scene": scene["scene"]["name"], "alpha_deg": scene["sample"]["alpha_deg"],
+        "spacing_um": scene["target"]["spacing_um"], "seed": scene["sample"]["seed"],
+        "members_planned": len(plan["members"]), "member_ids": ids,
+        "below_measured_range": int((depths < low).sum()), "above_measured_range": int((depths > high).sum()),
+        "measured_depth_range_um": [low, high],
+        "wall_seconds_per_member": ({"mean": float(np.mean(wall)), "min": float(np.min(wall)),
+                                     "max": float(np.max(wall)), "total": float(np.sum(wall))} if wall else None),
+        "target_particles": {"min": int(min(s["particles"] for s in summaries)),
+                             "max": int(max(s["particles"] for s in summaries))},
+        "erosim_git_of_runs": sorted(_run_versions(Path(ensemble_dir), ids)),
+        "erosim_git_of_analysis": sorted({(s.get("reanalysed_with") or {}).get("erosim_git", "run's own")
+                                          for s in summaries}),
+    })
+    return out
+
+
+def _run_versions(ensemble_dir: Path, ids: list[int]) -> set[str]:
+    out = set()
+    for k in ids:
+        path = ensemble_dir / f"member-{k:04d}" / "versions.json"
+        if path.is_file():
+            out.add(json.loads(path.read_text()).get("erosim_git") or "unknown")
+    return out
+
+
+def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: list[str] | None = None,
+             ref: dict | None = None) -> Path:
+    """Write OUTPUT (Markdown), OUTPUT.json (the figures) and OUTPUT.png (the distributions).
+    ``notes`` (Markdown lines) go under Notes and into the JSON; without them the notes of an
+    earlier OUTPUT.json are kept, so regenerating the record does not lose them."""
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    if notes is None and output.with_suffix(".json").is_file():
+        notes = json.loads(output.with_suffix(".json").read_text()).get("notes")
+    ref = ref or reference()
+    f = figures(ensemble_dir, ref)
+    _, _, summaries = member_summaries(ensemble_dir)
+    n, planned = f["members"], f["members_planned"]
+    done = "all" if n == planned else f"{n} of"
+    title = title or f"Isolated impacts of the sample at {f['alpha_deg']:g} deg, {f['spacing_um']:g} um"
+    low, high = f["measured_depth_range_um"]
+    lines = [f"# {title}", "",
+             f"Generated by `erosim report sample {Path(ensemble_dir).name} -o {output.name}` from the ensemble "
+             f"of scene `{f['scene']}` (seed {f['seed']}): {done} {planned} members done.", "",
+             "| quantity | mean | sd | median | min | max | n |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for label, key in ROWS:
+        q = f.get(key)
+        if q:
+            lines.append(f"| {label} | " + " | ".join(_fmt(q[k]) for k in ("mean", "sd", "median", "min", "max"))
+                         + f" | {q['n']} |")
+    fwd, bwd, none = (100 * f[f"fraction_tumbling_{s}"] for s in ("forward", "backward", "none"))
+    lines += ["",
+              f"- Measured craters were {low:g}-{high:g} um deep: {f['below_measured_range']} of {n} are "
+              f"shallower, {f['above_measured_range']} deeper.",
+              f"- Tumbling: {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
+              + (" (reported at 30 deg: about 96 % forward)." if abs(f["alpha_deg"] - 30.0) < 1e-9 else "."),
+              f"- Removing material: {100 * f['fraction_removing_material']:.0f} %; at rest in the crater when "
+              f"the run ended: {100 * f['fraction_at_rest']:.0f} %."]
+    if f["wall_seconds_per_member"]:
+        w = f["wall_seconds_per_member"]
+        lines.append(f"- Cost: {w['mean']:.0f} s wall a member on average ({w['min']:.1f}-{w['max']:.0f} s, "
+                     f"{w['total'] / 3600:.1f} h in all), {f['target_particles']['min']}-"
+                     f"{f['target_particles']['max']} target particles.")
+    if n < planned:
+        lines.append(f"- Unfinished: {planned - n} members not run yet; `erosim ensemble --resume DIR` goes on, "
+                     "the figures above are over the members done (ids in the JSON).")
+    if notes:
+        lines += ["", "## Notes", "", *notes]
+        f["notes"] = list(notes)
+    lines += ["", f"![distributions]({output.with_suffix('.png').name})", ""]
+    write_json_atomic(output.with_suffix(".json"), f)
+    plot_distributions(summaries, output.with_suffix(".png"), (low, high))
+    write_text_atomic(output, "\n".join(lines))
+    return output

@@ -1,0 +1,58 @@
+"""`erosim report sample`: the record of a sample of isolated impacts from a hand-built sample_3d
+ensemble directory whose figures can be counted by hand."""
+
+import json
+
+from erosim.cli import main as cli
+
+SCENE = {"scene": {"name": "tiny_sample"}, "target": {"spacing_um": 10.0},
+         "sample": {"alpha_deg": 30.0, "seed": 7}}
+
+
+def _ensemble(tmp_path, depths):
+    """Five planned members; those given a depth are done (None: not run)."""
+    d = tmp_path / "ens"
+    d.mkdir()
+    members = [{"member": k, "kind": "isolated_3d", "variations": {}} for k in range(len(depths))]
+    (d / "plan.json").write_text(json.dumps({"kind": "sample_3d", "scene": SCENE, "members": members}))
+    for k, depth in enumerate(depths):
+        m = d / f"member-{k:04d}"
+        m.mkdir()
+        if depth is not None:
+            (m / "summary.json").write_text(json.dumps({
+                "depth_um": depth, "crater_volume_um3": 100.0 * depth, "pileup_volume_um3": 10.0,
+                "lip_um": 1.0, "rebound_speed_mps": 50.0, "tumbling": "forward" if k else "backward",
+                "removed_particles": 0, "particles": 1000 * (k + 1), "wall_seconds": 10.0 * (k + 1)}))
+    return d
+
+
+def test_a_sample_part_way_is_recorded_with_its_counts_and_keeps_its_notes(tmp_path, capsys):
+    d = _ensemble(tmp_path, [2.0, 4.0, None, 40.0, 10.0])
+    out = tmp_path / "docs" / "s.md"
+    out.parent.mkdir()
+    notes = tmp_path / "notes.md"
+    notes.write_text("- a note\n")
+    assert cli(["report", "sample", str(d), "-o", str(out), "--notes", str(notes)]) == 0
+    text = out.read_text()
+    figures = json.loads(out.with_suffix(".json").read_text())
+    # four of five done; depths 2, 4, 40, 10: mean 14, median 7; one below 3 um, one above 37 um
+    assert "4 of 5 members done" in text
+    assert figures["depth_um"]["mean"] == 14.0 and figures["depth_um"]["median"] == 7.0
+    assert figures["below_measured_range"] == 1 and figures["above_measured_range"] == 1
+    assert figures["member_ids"] == [0, 1, 3, 4]
+    assert "75 % forward, 25 % backward" in text and "about 96 % forward" in text
+    assert figures["wall_seconds_per_member"]["total"] == 10.0 + 20.0 + 40.0 + 50.0
+    assert out.with_suffix(".png").is_file() and "- a note" in text
+    # regenerated without --notes: the notes stay
+    assert cli(["report", "sample", str(d), "-o", str(out)]) == 0
+    assert "- a note" in out.read_text()
+
+
+def test_not_a_sample_ensemble_is_refused(tmp_path, capsys):
+    d = tmp_path / "ens"
+    d.mkdir()
+    (d / "plan.json").write_text(json.dumps({"members": []}))
+    assert cli(["report", "sample", str(d), "-o", str(tmp_path / "s.md")]) == 2
+    assert "not a sample_3d ensemble" in capsys.readouterr().err
+    assert cli(["report", "sample", str(tmp_path), "-o", str(tmp_path / "s.md")]) == 2
+    assert "no plan.json" in capsys.readouterr().err
