@@ -10,7 +10,7 @@ SCENE = {"scene": {"name": "tiny_sample"}, "target": {"spacing_um": 10.0},
 
 
 def _ensemble(tmp_path, depths):
-    """Five planned members; those given a depth are done (None: not run)."""
+    """One planned member per depth; those given a depth are done (None: not run)."""
     d = tmp_path / "ens"
     d.mkdir()
     members = [{"member": k, "kind": "isolated_3d", "variations": {}} for k in range(len(depths))]
@@ -27,7 +27,9 @@ def _ensemble(tmp_path, depths):
 
 
 def test_a_sample_part_way_is_recorded_with_its_counts_and_keeps_its_notes(tmp_path, capsys):
-    d = _ensemble(tmp_path, [2.0, 4.0, None, 40.0, 10.0])
+    d = _ensemble(tmp_path, [2.0, 4.0, None, 40.0, 10.0, None])
+    (d / "results.json").write_text(json.dumps({"2": {"variations": {}, "error": "LAMMPS failed in member-0002: "
+                                                      "ERROR: energy growth (src/fix.cpp:1)"}}))
     out = tmp_path / "docs" / "s.md"
     out.parent.mkdir()
     notes = tmp_path / "notes.md"
@@ -35,8 +37,11 @@ def test_a_sample_part_way_is_recorded_with_its_counts_and_keeps_its_notes(tmp_p
     assert cli(["report", "sample", str(d), "-o", str(out), "--notes", str(notes)]) == 0
     text = out.read_text()
     figures = json.loads(out.with_suffix(".json").read_text())
-    # four of five done; depths 2, 4, 40, 10: mean 14, median 7; one below 3 um, one above 37 um
-    assert "4 of 5 members done" in text
+    # four of six done, one stopped, one not run; depths 2, 4, 40, 10: mean 14, median 7; one
+    # below 3 um, one above 37 um
+    assert "4 of 6 members done" in text
+    assert figures["failed_members"] == {"2": "LAMMPS failed in member-0002: ERROR: energy growth"}
+    assert figures["members_not_run"] == 1 and "Stopped with a diagnostic: 1 member (2;" in text
     assert figures["depth_um"]["mean"] == 14.0 and figures["depth_um"]["median"] == 7.0
     assert figures["below_measured_range"] == 1 and figures["above_measured_range"] == 1
     assert figures["member_ids"] == [0, 1, 3, 4]

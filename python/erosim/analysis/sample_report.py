@@ -64,7 +64,9 @@ def figures(ensemble_dir: Path, ref: dict | None = None) -> dict:
     depths = np.array([s["depth_um"] for s in summaries], dtype=float)
     wall = [s["wall_seconds"] for s in summaries if s.get("wall_seconds") is not None]
     out = statistics(summaries)
+    failed = _failed_members(Path(ensemble_dir), set(ids))
     out.update({
+        "failed_members": failed, "members_not_run": len(plan["members"]) - len(ids) - len(failed),
         "scene": scene["scene"]["name"], "alpha_deg": scene["sample"]["alpha_deg"],
         "spacing_um": scene["target"]["spacing_um"], "seed": scene["sample"]["seed"],
         "members_planned": len(plan["members"]), "member_ids": ids,
@@ -79,6 +81,14 @@ def figures(ensemble_dir: Path, ref: dict | None = None) -> dict:
                                           for s in summaries}),
     })
     return out
+
+
+def _failed_members(ensemble_dir: Path, done: set[int]) -> dict[str, str]:
+    """Members that stopped with an error (results.json), each with the first line of its diagnostic."""
+    path = ensemble_dir / "results.json"
+    results = json.loads(path.read_text()) if path.is_file() else {}
+    return {k: r["error"].split(" (src/")[0][:400] for k, r in sorted(results.items(), key=lambda kv: int(kv[0]))
+            if "error" in r and int(k) not in done}
 
 
 def _run_versions(ensemble_dir: Path, ids: list[int]) -> set[str]:
@@ -128,9 +138,13 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
         lines.append(f"- Cost: {w['mean']:.0f} s wall a member on average ({w['min']:.1f}-{w['max']:.0f} s, "
                      f"{w['total'] / 3600:.1f} h in all), {f['target_particles']['min']}-"
                      f"{f['target_particles']['max']} target particles.")
-    if n < planned:
-        lines.append(f"- Unfinished: {planned - n} members not run yet; `erosim ensemble --resume DIR` goes on, "
-                     "the figures above are over the members done (ids in the JSON).")
+    if f["failed_members"]:
+        k = len(f["failed_members"])
+        lines.append(f"- Stopped with a diagnostic: {k} member{'s' if k != 1 else ''} "
+                     f"({', '.join(f['failed_members'])}; the diagnostics in the JSON), left out of the figures.")
+    if f["members_not_run"]:
+        lines.append(f"- Unfinished: {f['members_not_run']} members not run yet; `erosim ensemble --resume DIR` goes "
+                     "on, the figures above are over the members done (ids in the JSON).")
     if notes:
         lines += ["", "## Notes", "", *notes]
         f["notes"] = list(notes)
