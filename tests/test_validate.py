@@ -288,6 +288,8 @@ def test_points_none_with_reanalyze_runs_nothing(tmp_path, monkeypatch):
     cases, first = _report_with_row_2_failed(tmp_path, monkeypatch)
     row1 = json.loads(first.read_text())["rows"][0]
     (Path(row1["run_dir"]) / "target_final.dump").write_text("stands in for a finished run")
+    # the report's notes (written by hand) go on into the resumed report
+    first.write_text(json.dumps({**json.loads(first.read_text()), "notes": ["- a note on row 1"]}))
 
     def must_not_run(*args):
         raise AssertionError("a row ran")
@@ -300,6 +302,7 @@ def test_points_none_with_reanalyze_runs_nothing(tmp_path, monkeypatch):
          "-o", str(again), "--out", str(tmp_path / "runs")])
     kept, missing = json.loads(again.read_text())["rows"]
     assert kept["depth_um"] == 150.0 and kept["reanalysed"] is True
+    assert json.loads(again.read_text())["notes"] == ["- a note on row 1"]
     # the failed row stays as the earlier report had it, its run directory named (a row killed
     # mid-run would otherwise lose the directory a later --resume continues it from)
     before = json.loads(first.read_text())["rows"][1]

@@ -246,9 +246,11 @@ def main(args) -> int:
                 "thermal_softening": True, "damage": True,
                 "friction": 0.1, "cases": str(args.cases), "versions": versions(),
                 **_material_settings(cases)}
-    kept, unfinished = {}, {}
+    kept, unfinished, notes = {}, {}, None
     if getattr(args, "resume", None):
         old = read_report(args.resume)
+        # the earlier report's notes describe the rows it keeps: carried over, to be edited
+        notes = old.get("notes")
         kept = resumed_rows(old, args.resume, settings, cases, getattr(args, "materials", None),
                             getattr(args, "target_material", None))
         # the earlier report's unfinished rows, whose run directories may go on from a checkpoint
@@ -279,7 +281,8 @@ def main(args) -> int:
                 return unfinished[point]                  # report: as it was, its run directory named
             return failed_row(case, None, RuntimeError("not run: not among --points"))
 
-        return _report(cases, [row_of(c) for c in cases], settings)
+        report = _report(cases, [row_of(c) for c in cases], settings)
+        return {**report, "notes": notes} if notes else report
 
     dirs: dict[int, Path] = {}
     continued: set[int] = set()
