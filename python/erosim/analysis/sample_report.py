@@ -55,7 +55,10 @@ def _fmt(v: float) -> str:
 
 def figures(ensemble_dir: Path, ref: dict | None = None) -> dict:
     """Statistics of the members done, with the counts against the measured depth range and the cost."""
-    plan, ids, summaries = member_summaries(ensemble_dir)
+    return _figures(ensemble_dir, *member_summaries(ensemble_dir), ref)
+
+
+def _figures(ensemble_dir: Path, plan: dict, ids: list[int], summaries: list[dict], ref: dict | None) -> dict:
     if not summaries:
         raise ValueError(f"{ensemble_dir}: no member has finished yet (no member-*/summary.json)")
     ref = ref or reference()
@@ -110,8 +113,8 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
     if notes is None and output.with_suffix(".json").is_file():
         notes = json.loads(output.with_suffix(".json").read_text()).get("notes")
     ref = ref or reference()
-    f = figures(ensemble_dir, ref)
-    _, _, summaries = member_summaries(ensemble_dir)
+    plan, ids, summaries = member_summaries(ensemble_dir)
+    f = _figures(ensemble_dir, plan, ids, summaries, ref)
     n, planned = f["members"], f["members_planned"]
     done = "all" if n == planned else f"{n} of"
     title = title or f"Isolated impacts of the sample at {f['alpha_deg']:g} deg, {f['spacing_um']:g} um"

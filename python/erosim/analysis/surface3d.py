@@ -22,15 +22,17 @@ from .surface import crater_metrics_3d, height_map, scan_limits, top_face_edges
 
 
 def analyze_frame(final: DumpFrame, spacing: float, initial: DumpFrame | None = None,
-                  cell: float | None = None) -> dict:
+                  cell: float | None = None, bonds: np.ndarray | None = None) -> dict:
     dx = spacing
     cell = cell or dx
     ref = initial if initial is not None else final
     pos = final.stack("x", "y", "z")
     damage = final["d_sph_D"] if "d_sph_D" in final.columns else np.zeros(len(pos))
     base_ids = held_base_ids(ref["id"], ref["z"], dx)
-    # the material's bonds come from the initial frame; without one, present distances alone link
-    bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), dx) if initial is not None else None
+    # the material's bonds come from the initial frame (unless given); without one, present
+    # distances alone link
+    if bonds is None and initial is not None:
+        bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), dx)
     gone, labels = detached(pos, damage, np.isin(final["id"], base_ids), dx, ids=final["id"], bonds=bonds)
     keep = ~gone
     bounds = (float(ref["x"].min() - 0.5 * dx), float(ref["x"].max() + 0.5 * dx),

@@ -60,15 +60,17 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = False) -> float:
     return run_groups(run_dir, load_spec(run_dir), TEMPLATE, nprocs, progress)
 
 
-def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=None) -> dict:
+def dose_curve(run_dir: Path, spec: OverlappingImpacts | None = None, initial=None, bonds=None) -> dict:
     """Removed (detached) target mass after each complete group against the erodent mass launched
-    (``initial``: the frame of target_initial.dump, read here when not given)."""
+    (``initial``: the frame of target_initial.dump, and ``bonds`` its initial_bonds, found here
+    when not given)."""
     run_dir = Path(run_dir)
     spec = spec or load_spec(run_dir)
     dx = spec.spacing_m
     initial = initial if initial is not None else read_frame(run_dir / "target_initial.dump", INITIAL_COLUMNS)
     base_ids = held_base_ids(initial["id"], initial["z"], dx)
-    bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), dx)
+    if bonds is None:
+        bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), dx)
     particle_mass = target_material(spec.target_material).density * dx ** 3
     records = group_ends(run_dir)
     ends = {g: r.time_s for g, r in records.items()}
@@ -134,7 +136,9 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     run_dir = Path(run_dir)
     spec = load_spec(run_dir)
     initial = read_frame(run_dir / "target_initial.dump", INITIAL_COLUMNS)
-    dose = dose_curve(run_dir, spec, initial)
+    # the material's bonds, found once for the dose curve and the final surface
+    bonds = initial_bonds(initial["id"], initial.stack("x", "y", "z"), spec.spacing_m)
+    dose = dose_curve(run_dir, spec, initial, bonds)
     write_json_atomic(run_dir / "dose.json", dose)
     groups = dose["groups"]
     if not groups:
@@ -146,7 +150,7 @@ def analyze(run_dir: Path, make_plots: bool = True) -> dict:
     except ValueError:
         fit = None
     last = read_frame(run_dir / f"target_group_{groups[-1]['group']}.dump", DUMP_COLUMNS)
-    surface = analyze_frame(last, spec.spacing_m, initial)
+    surface = analyze_frame(last, spec.spacing_m, initial, bonds=bonds)
     xc, yc, zmap = surface.pop("map")
     traj = read_trajectories(trajectory_files(run_dir))
     hits = impacts(traj, spec, len(groups))

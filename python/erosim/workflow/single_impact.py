@@ -249,10 +249,9 @@ def analyze(run_dir: Path) -> dict:
     traj = _trajectory(run_dir)
     base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 3], dx)
     # a slice's layers stand for the same section (removal links them in x, y); in full 3D the
-    # links run in space (x, y, z: the last column of the dumps)
-    removal_columns = [2, 3, final.shape[1] - 1] if spec.whole_thickness else [2, 3]
-    bond_columns = [2, 3, initial.shape[1] - 1] if spec.whole_thickness else [2, 3]
-    bonds = initial_bonds(initial[:, 0], initial[:, bond_columns], dx)
+    # links run in space (x, y, z: the last column of both dumps)
+    removal_columns = [2, 3, -1] if spec.whole_thickness else [2, 3]
+    bonds = initial_bonds(initial[:, 0], initial[:, removal_columns], dx)
     removed, _ = detached(final[:, removal_columns], final[:, 8], np.isin(final[:, 0].astype(int), base_ids), dx,
                           ids=final[:, 0], bonds=bonds)
     removed_count = int(removed.sum())
