@@ -74,6 +74,34 @@ def test_a_sphere_at_normal_incidence_leaves_an_axisymmetric_crater_and_rebounds
     assert analyze_rate_field(tmp_path)["sampling_ratio"] == pytest.approx(1.0, abs=0.05)
 
 
+def test_a_concave_flake_of_two_pieces_keeps_its_energy_in_contact(tmp_path):
+    """Particle 113 of the 90 deg sample (seed 1): a 19 um thick quadrilateral flake with a reflex
+    corner, split into two prisms from that corner, landing on its tip where the two meet, at
+    129 m/s and 10 um spacing (12 s).  With one distance for the union (its nearest piece's) the
+    target particles at the tip were pushed back and forth between the two pieces' faces every
+    step and the energy guard stopped the run at 2.5 % growth, whatever the CFL number; with
+    each piece pushing by its own spring the total stays within 1 % (measured 0.33 %) and the
+    flake rebounds."""
+    from erosim.samples.geometry import convex_parts, prism
+
+    outline = np.array([[-91.179003, 109.29715], [-47.050627, -125.63745], [119.73512, -12.633883],
+                        [18.49451, 28.974183]])
+    parts = convex_parts(outline)
+    assert len(parts) == 2
+    pieces = []
+    for part in parts:
+        verts, faces = prism(part, 19.036059926539043)
+        pieces.append(Piece(vertices_um=np.asarray(verts).tolist(), faces=faces))
+    spec = IsolatedImpact(pieces=pieces, particle_id=113, speed_mps=129.4162381635241, alpha_deg=90.0,
+                          orientation_quaternion=(-0.624252720929, 0.064982952632, 0.721359326334, 0.292790844444),
+                          spacing_m=10e-6, max_time_s=1e-6)
+    isolated.prepare(spec, tmp_path)
+    isolated.run(tmp_path, nprocs=1, progress=False)
+    s = isolated.analyze(tmp_path)
+    assert s["energy_drift_percent"] < 1.0
+    assert s["depth_um"] > 1.0 and s["rebound_speed_mps"] > 10.0
+
+
 def _sphere_crater(tmp_path, name, boundary, scale):
     rec = spheres(1, 0, 100.0, 3800.0, subdivisions=1)[0]
     kw = dict(pieces=[Piece(**p) for p in rec["pieces"]], speed_mps=117.0, alpha_deg=90.0, spacing_m=10e-6,

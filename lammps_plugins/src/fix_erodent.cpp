@@ -4,10 +4,11 @@
    Rigid polyhedral erodents against the SPH target particles of the group.  Every erodent is a
    rigid body (mass, centroid and inertia tensor computed exactly from its convex pieces and its
    density), integrated with velocity Verlet for translation and the symmetric principal-axis
-   splitting of Dullweber, Leimkuhler & McLachlan for rotation.  Contact: a particle whose
-   centre lies within its contact radius r_c of an erodent face is pushed out along that face's
-   normal by a penalty force k (r_c - phi) (phi: largest signed distance to the face planes of the
-   nearest convex piece), with optional normal damping and regularised Coulomb friction; the
+   splitting of Dullweber, Leimkuhler & McLachlan for rotation.  Contact: every convex piece of
+   an erodent whose plane distance phi to a particle's centre (the largest signed distance to
+   its face planes) is below the contact radius r_c pushes the particle out along its maximising
+   face's normal by a penalty force k (r_c - phi), the pieces' forces adding as a DEM clump's
+   (geometry/body_contact.h), with optional normal damping and regularised Coulomb friction; the
    erodent gets the opposite force, applied at the particle, so linear and angular momentum of
    erodents plus target are conserved exactly.  Erodents touch each other through the same
    penalty law: surface points of one (vertices and edge points, r_c apart) inside another are
@@ -788,44 +789,46 @@ void FixErodent::compute_contacts()
       if (erosim::dot(d, d) > fr.reach2) continue;
       const auto &b = bodies[active[a]];
       const Vec3 p = erosim::rotate_back(fr.r, d);
-      const erosim::Penetration pen = erosim::penetration(b.pieces, p, two_d);
-      const double phi = -pen.depth;
-      const double delta = rc - phi;
-      if (delta <= 0.0) continue;
-      const Vec3 nloc = erosim::contact_normal(b.pieces[pen.piece], p, phi, 1e-9 * rc, two_d);
-      if (!dyn[active[a]].checked && phi < 0.0) inside.record(tag[i], b.id, -phi, x[i]);
-      if (tunnel_fraction > 0.0 && erosim::is_tunnelling(phi, tunnel_limit[active[a]]) &&
-          -phi > tunnel[a].value) {
-        tunnel[a] = erosim::ParticleFault();    // keep the deepest one
-        tunnel[a].record(tag[i], b.id, -phi, x[i]);
-      }
-      const Vec3 n = erosim::rotate(fr.r, nloc);
       const Vec3 vi = {v[i][0], v[i][1], v[i][2]};
       const Vec3 vrel = vi - (fr.v + erosim::cross(fr.w, d));
-      const double vn = erosim::dot(vrel, n);
-      const Vec3 vt = vrel - vn * n;
-      const double spring = k * delta;
-      const erosim::ContactForce cf = erosim::penalty_contact(spring, 2.0 * damping_ratio * std::sqrt(k * mi), vn, vt,
-                                                              mu, slip_velocity, update->dt, mi);
-      const double fn = cf.fn;
-      const Vec3 &ft = cf.ft;
-      Vec3 force = fn * n + ft;
-      if (two_d) force.z = 0.0;
-      f[i][0] += force.x;
-      f[i][1] += force.y;
-      f[i][2] += force.z;
-      const Vec3 torque = erosim::cross(d, force);
-      double *s = &sums[7 * a];
-      s[0] -= force.x;
-      s[1] -= force.y;
-      s[2] -= force.z;
-      s[3] -= torque.x;
-      s[4] -= torque.y;
-      s[5] -= torque.z;
-      s[6] += 1.0;
-      contact_energy += 0.5 * k * delta * delta;
-      friction_inc -= dt * erosim::dot(ft, vt);
-      damping_inc -= dt * (fn - spring) * vn;
+      const double damper = 2.0 * damping_ratio * std::sqrt(k * mi);
+      double deepest = -1e300;    // -phi of the piece the particle is deepest in
+      // every piece within reach pushes with its own spring (body_contact.h: a clump's contacts)
+      const int touching = erosim::for_each_piece_contact(b.pieces, p, rc, 1e-9 * rc, two_d,
+                                                          [&](const erosim::PieceContact &c) {
+        deepest = std::max(deepest, -c.phi);
+        const double delta = rc - c.phi;
+        const Vec3 n = erosim::rotate(fr.r, c.normal);
+        const double vn = erosim::dot(vrel, n);
+        const Vec3 vt = vrel - vn * n;
+        const double spring = k * delta;
+        const erosim::ContactForce cf =
+            erosim::penalty_contact(spring, damper, vn, vt, mu, slip_velocity, update->dt, mi);
+        Vec3 force = cf.fn * n + cf.ft;
+        if (two_d) force.z = 0.0;
+        f[i][0] += force.x;
+        f[i][1] += force.y;
+        f[i][2] += force.z;
+        const Vec3 torque = erosim::cross(d, force);
+        double *s = &sums[7 * a];
+        s[0] -= force.x;
+        s[1] -= force.y;
+        s[2] -= force.z;
+        s[3] -= torque.x;
+        s[4] -= torque.y;
+        s[5] -= torque.z;
+        contact_energy += 0.5 * k * delta * delta;
+        friction_inc -= dt * erosim::dot(cf.ft, vt);
+        damping_inc -= dt * (cf.fn - spring) * vn;
+      });
+      if (touching == 0) continue;
+      sums[7 * a + 6] += 1.0;    // particles in contact, once however many pieces they touch
+      if (!dyn[active[a]].checked && deepest > 0.0) inside.record(tag[i], b.id, deepest, x[i]);
+      if (tunnel_fraction > 0.0 && erosim::is_tunnelling(-deepest, tunnel_limit[active[a]]) &&
+          deepest > tunnel[a].value) {
+        tunnel[a] = erosim::ParticleFault();    // keep the deepest one
+        tunnel[a].record(tag[i], b.id, deepest, x[i]);
+      }
     }
   }
 

@@ -291,6 +291,110 @@ TEST(BodyContact, PenetrationIsTheDepthBelowTheNearestFaceOfTheDeepestPiece)
   EXPECT_NEAR(p.normal.x, 1.0, 1e-12);
 }
 
+namespace {
+
+// a box [x0, x1] x [y0, y1] x [-1, 1] with its planes
+ConvexPiece box_between(double x0, double x1, double y0, double y1)
+{
+  ConvexPiece p = box(x1 - x0, y1 - y0, 2.0);
+  for (auto &v : p.vertices) {
+    v.x += 0.5 * (x0 + x1);
+    v.y += 0.5 * (y0 + y1);
+  }
+  EXPECT_EQ(check_and_build_planes(p, "box"), "");
+  return p;
+}
+
+// an L of two pieces: a floor [-2, 2] x [-1, 0] and a wall [-2, -1] x [0, 2]; the notch is the
+// corner (-1, 0), open towards +x and +y
+std::vector<ConvexPiece> l_shape()
+{
+  return {box_between(-2.0, 2.0, -1.0, 0.0), box_between(-2.0, -1.0, 0.0, 2.0)};
+}
+
+}    // namespace
+
+TEST(BodyContact, EveryPieceWithinTheContactRadiusPushesWithItsOwnSpring)
+{
+  // 0.2 above the floor and 0.3 right of the wall, rc = 0.5, k = 2: (0, 2 x 0.3) + (2 x 0.2, 0)
+  const auto body = l_shape();
+  const Vec3 f = contact_force(body, {-0.7, 0.2, 0.0}, 0.5, 2.0, 1e-12, true);
+  EXPECT_NEAR(f.x, 0.4, 1e-12);
+  EXPECT_NEAR(f.y, 0.6, 1e-12);
+  EXPECT_NEAR(contact_potential(body, {-0.7, 0.2, 0.0}, 0.5, 2.0, true), 0.5 * 2.0 * (0.09 + 0.04), 1e-12);
+  // beyond the floor's reach only the wall... and beyond both, nothing
+  EXPECT_NEAR(norm(contact_force(body, {-0.7, 0.6, 0.0}, 0.5, 2.0, 1e-12, true) - Vec3{0.4, 0.0, 0.0}), 0.0, 1e-12);
+  EXPECT_EQ(contact_potential(body, {1.0, 0.6, 0.0}, 0.5, 2.0, true), 0.0);
+}
+
+TEST(BodyContact, TheFaceTwoPiecesShareIsASmoothValley)
+{
+  // two cubes side by side share the face x = 0; at depth 0.9 below the top and u from the face,
+  // each pushes the other way: k ((rc + u)^2 + (rc - u)^2) / 2 = k (rc^2 + u^2), force -2 k u
+  const std::vector<ConvexPiece> body = {box_between(-2.0, 0.0, -1.0, 1.0), box_between(0.0, 2.0, -1.0, 1.0)};
+  const double rc = 0.5, k = 3.0;
+  for (double u : {-0.2, -1e-9, 0.0, 1e-9, 0.2}) {
+    EXPECT_NEAR(contact_potential(body, {u, 0.1, 0.0}, rc, k, false), k * (rc * rc + u * u), 1e-12);
+    const Vec3 f = contact_force(body, {u, 0.1, 0.0}, rc, k, 1e-12, false);
+    EXPECT_NEAR(f.x, -2.0 * k * u, 1e-12);
+    EXPECT_NEAR(f.y, 0.0, 1e-12);
+  }
+}
+
+TEST(BodyContact, TheForceIsMinusTheGradientOfThePotentialAcrossTheNotch)
+{
+  // central differences at points of the notch, on both sides of and on its bisector
+  // y - 0 = x + 1, where the nearest piece changes: the summed force has no jump there
+  const auto body = l_shape();
+  const double rc = 0.5, k = 1.0, h = 1e-6;
+  for (const Vec3 x : {Vec3{-0.8, 0.2, 0.0}, Vec3{-0.8, 0.15, 0.0}, Vec3{-0.75, 0.2, 0.0}, Vec3{-0.9, 0.05, 0.0},
+                       Vec3{-0.6, 0.3, 0.0}}) {
+    const Vec3 f = contact_force(body, x, rc, k, 1e-12, true);
+    const double gx = (contact_potential(body, x + Vec3{h, 0, 0}, rc, k, true) -
+                       contact_potential(body, x - Vec3{h, 0, 0}, rc, k, true)) / (2.0 * h);
+    const double gy = (contact_potential(body, x + Vec3{0, h, 0}, rc, k, true) -
+                       contact_potential(body, x - Vec3{0, h, 0}, rc, k, true)) / (2.0 * h);
+    EXPECT_NEAR(f.x, -gx, 1e-7) << "at (" << x.x << ", " << x.y << ")";
+    EXPECT_NEAR(f.y, -gy, 1e-7) << "at (" << x.x << ", " << x.y << ")";
+  }
+  const Vec3 below = contact_force(body, {-0.8, 0.2 - 1e-9, 0.0}, rc, k, 1e-12, true);
+  const Vec3 above = contact_force(body, {-0.8, 0.2 + 1e-9, 0.0}, rc, k, 1e-12, true);
+  EXPECT_NEAR(norm(above - below), 0.0, 1e-8);
+}
+
+TEST(BodyContact, APointPressedIntoANotchKeepsItsEnergyToSecondOrder)
+{
+  // a unit mass pushed into the notch by a constant force g and bouncing there on the contact
+  // springs (k/m = 1: a period of 2 pi), velocity Verlet for 2000 time units.  With one distance
+  // for the whole union (the nearest piece only) the force turns by 90 deg across the bisector
+  // and the same run changes its energy by 7 % at dt 0.05, 14 % at 0.1, and is thrown out at
+  // 0.2; summed, the error falls as dt^2 or faster.
+  const auto body = l_shape();
+  const double rc = 0.5, k = 1.0, g = 0.05;
+  auto worst = [&](double dt) {
+    auto force = [&](const Vec3 &x) {
+      return contact_force(body, x, rc, k, 1e-12, true) - Vec3{g / std::sqrt(2.0), g / std::sqrt(2.0), 0.0};
+    };
+    auto energy = [&](const Vec3 &x, const Vec3 &v) {
+      return 0.5 * dot(v, v) + contact_potential(body, x, rc, k, true) + g * (x.x + x.y) / std::sqrt(2.0);
+    };
+    Vec3 x = {-0.5, 0.45, 0.0}, v = {0.0, -0.3, 0.0}, f = force(x);
+    const double e0 = energy(x, v);
+    double out = 0.0;
+    for (int s = 0; s < static_cast<int>(2000.0 / dt); ++s) {
+      v = v + (0.5 * dt) * f;
+      x = x + dt * v;
+      f = force(x);
+      v = v + (0.5 * dt) * f;
+      out = std::max(out, std::fabs(energy(x, v) - e0) / std::fabs(e0));
+    }
+    return out;
+  };
+  const double coarse = worst(0.1), fine = worst(0.05);
+  EXPECT_LT(fine, 5e-3);
+  EXPECT_GT(coarse / fine, 3.0);
+}
+
 TEST(ContactLaw, SpringLessDamperNeverAttractsAndFrictionIsRegularised)
 {
   // approaching at 2 (v_n = -2) with a damper of 3: 10 + 6; separating at 5: 10 - 15 < 0 -> 0

@@ -7,6 +7,7 @@
 
 #include "polyhedron.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <utility>
@@ -83,6 +84,69 @@ inline Penetration penetration(const std::vector<ConvexPiece> &pieces, const Vec
     }
   }
   return out;
+}
+
+// The target contact of a union of convex pieces, piece by piece, as a clump of DEM spheres
+// contacts: every piece whose plane distance phi at x is below the contact radius rc pushes
+// with its own spring, k (rc - phi) along its own contact normal, and the potentials add.  One
+// distance for the whole union (the least over its pieces) would switch pieces where two are
+// equally near, turning the force by the angle between their faces in one step; in a notch
+// between pieces, and along the face they share inside, that switch is a trough of the
+// potential where a target particle is held and pushed back and forth every step, and the
+// explicit step then creates energy at a rate that does not fall with the step (2.5 % within
+// 0.2 us of contact for a two-piece alumina particle at 10 um).  Summed, each term is smooth
+// wherever its own piece's is, the shared face is a smooth valley (k (rc^2 + u^2) at distance
+// u from it), and a particle in a notch feels both faces, as a sphere touching both would; the
+// price is up to twice the stiffness within rc of the line where two pieces' outer faces meet.
+struct PieceContact {
+  int piece = -1;
+  double phi = 0.0;    // plane distance to the piece (< 0 inside it)
+  Vec3 normal;         // its outward contact normal, the gradient of phi
+};
+
+// Calls f(const PieceContact &) for every piece within rc of x (phi < rc); the normals are
+// contact_normal's (tie tolerance tol).  Returns how many.
+template <class F>
+inline int for_each_piece_contact(const std::vector<ConvexPiece> &pieces, const Vec3 &x, double rc, double tol,
+                                  bool two_d, F &&f)
+{
+  int n = 0;
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    const auto &piece = pieces[k];
+    double phi = -1e300;
+    for (const auto &pl : piece.planes) {
+      if (two_d && std::fabs(pl.n.z) > 0.5) continue;
+      phi = std::max(phi, dot(pl.n, x) - pl.d);
+    }
+    if (!(phi < rc)) continue;
+    PieceContact c;
+    c.piece = static_cast<int>(k);
+    c.phi = phi;
+    c.normal = contact_normal(piece, x, phi, tol, two_d);
+    f(static_cast<const PieceContact &>(c));
+    ++n;
+  }
+  return n;
+}
+
+// The contact potential of a point at x: the sum over pieces of k (rc - phi)^2 / 2, phi < rc.
+inline double contact_potential(const std::vector<ConvexPiece> &pieces, const Vec3 &x, double rc, double k,
+                                bool two_d)
+{
+  double u = 0.0;
+  for_each_piece_contact(pieces, x, rc, 0.0, two_d,
+                         [&](const PieceContact &c) { u += 0.5 * k * (rc - c.phi) * (rc - c.phi); });
+  return u;
+}
+
+// The force of that potential on the point: the sum of k (rc - phi) n.
+inline Vec3 contact_force(const std::vector<ConvexPiece> &pieces, const Vec3 &x, double rc, double k, double tol,
+                          bool two_d)
+{
+  Vec3 f;
+  for_each_piece_contact(pieces, x, rc, tol, two_d,
+                         [&](const PieceContact &c) { f = f + (k * (rc - c.phi)) * c.normal; });
+  return f;
 }
 
 }    // namespace erosim
