@@ -136,6 +136,13 @@ def test_missing_radius_is_reported(lammps, tmp_path):
     assert "give 'radius r'" in result.error_message()
 
 
+def test_an_unknown_contact_surface_is_refused_with_the_choices(lammps, tmp_path):
+    script = _script(tmp_path, "fix ero all erodent body 1 density 7800 position 4e-4 4e-4 1e-3 "
+                               "shape box 1e-4 1e-4 1e-4 end radius 5e-5 surface rounded\nrun 1\n")
+    result = lammps(script, check=False)
+    assert "surface = 'rounded' must be exact or planes" in result.error_message()
+
+
 def test_restart_keeps_erodent_state(lammps, tmp_path):
     """Erodent position, velocity, orientation and spin survive write_restart/read_restart."""
     ero = ("fix ero all erodent body 1 density 7800 position 4e-4 4e-4 6.5e-4 velocity 10 0 -40 "

@@ -70,7 +70,7 @@ static double pair_inverse_mass(const erosim::ErodentBody &a, double ra, const e
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), tunnel_fraction(0.05), leave_height(-1e300),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), exact_surface(0), tunnel_fraction(0.05), leave_height(-1e300),
     rest_fraction(0.0), rest_time(0.0),
     up_axis(domain->dimension == 2 ? 1 : 2), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), substeps_given(0),
     substep_angle(0.1), substeps(1), substeps_used(1), pair_h(0.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
@@ -148,6 +148,15 @@ FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
       need(1, key);
       slip_velocity = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(slip_velocity > 0.0)) error->all(FLERR, "fix erodent: slip_velocity = {} must be > 0", slip_velocity);
+      iarg += 2;
+    } else if (key == "surface") {
+      need(1, key);
+      if (strcmp(arg[iarg + 1], "exact") == 0)
+        exact_surface = 1;
+      else if (strcmp(arg[iarg + 1], "planes") == 0)
+        exact_surface = 0;
+      else
+        error->all(FLERR, "fix erodent: surface = '{}' must be exact or planes", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "tunnel_depth") {
       need(1, key);
@@ -794,7 +803,7 @@ void FixErodent::compute_contacts()
       const double damper = 2.0 * damping_ratio * std::sqrt(k * mi);
       double deepest = -1e300;    // -phi of the piece the particle is deepest in
       // every piece within reach pushes with its own spring (body_contact.h: a clump's contacts)
-      const int touching = erosim::for_each_piece_contact(b.pieces, p, rc, 1e-9 * rc, two_d,
+      const int touching = erosim::for_each_piece_contact(b.pieces, p, rc, 1e-9 * rc, two_d, exact_surface,
                                                           [&](const erosim::PieceContact &c) {
         deepest = std::max(deepest, -c.phi);
         const double delta = rc - c.phi;

@@ -59,6 +59,7 @@ class FixErodent : public Fix {
   double damping_ratio;        // of critical damping of one particle on the contact spring
   double mu;                   // Coulomb friction coefficient
   double slip_velocity;        // regularisation of friction below this sliding speed
+  int exact_surface;           // contact distance outside a piece: 1 Euclidean, 0 its plane distance
   double tunnel_fraction;      // tunnelling stop: depth > r_c + fraction * erodent size (0: off)
   double leave_height;         // has_left: the lowest vertex above this height (-1e300: not asked)
   double rest_fraction;        // at_rest: kinetic energy below this fraction of the launch's (0: off)

@@ -117,6 +117,25 @@ TEST(ConvexHull, OfACubeHasSixQuadFaces)
   EXPECT_NEAR(mass_properties({hull}).volume, 1.0, 1e-12);
 }
 
+TEST(ConvexHull, PointsInsideAFaceOrRepeatedAreNoCorners)
+{
+  // a unit cube with the centre of its top face, the midpoint of a bottom edge and a repeated
+  // corner: still six quadrilaterals on the 8 corners (the points inside a face once made the
+  // top face a star and its edges ran twice the same way)
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 8; ++i) pts.push_back({double(i & 1), double((i >> 1) & 1), double((i >> 2) & 1)});
+  pts.push_back({0.5, 0.5, 1.0});
+  pts.push_back({0.5, 0.0, 0.0});
+  pts.push_back({1.0, 1.0, 1.0});
+  ConvexPiece hull;
+  ASSERT_EQ(convex_hull(pts, hull), "");
+  EXPECT_EQ(hull.vertices.size(), 8u);
+  ASSERT_EQ(hull.faces.size(), 6u);
+  for (const auto &f : hull.faces) EXPECT_EQ(f.size(), 4u);
+  ASSERT_EQ(check_and_build_planes(hull, "hull"), "");
+  EXPECT_NEAR(mass_properties({hull}).volume, 1.0, 1e-12);
+}
+
 TEST(Parser, BuildsBodiesAndReportsLines)
 {
   std::vector<ErodentSpec> specs;
@@ -393,6 +412,69 @@ TEST(BodyContact, APointPressedIntoANotchKeepsItsEnergyToSecondOrder)
   const double coarse = worst(0.1), fine = worst(0.05);
   EXPECT_LT(fine, 5e-3);
   EXPECT_GT(coarse / fine, 3.0);
+}
+
+TEST(SurfaceDistance, EuclideanOutsideToFaceEdgeAndVertexAndPlaneDepthInside)
+{
+  // a cube of side 2 about the origin
+  ConvexPiece c = box(2.0, 2.0, 2.0);
+  ASSERT_EQ(check_and_build_planes(c, "cube"), "");
+  SurfaceDistance d = surface_distance(c, {2.0, 0.3, -0.2}, 1e-12, false);    // off a face
+  EXPECT_NEAR(d.value, 1.0, 1e-12);
+  EXPECT_NEAR(d.normal.x, 1.0, 1e-12);
+  d = surface_distance(c, {2.0, 2.0, 0.5}, 1e-12, false);    // off the edge x = y = 1
+  EXPECT_NEAR(d.value, std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(d.normal.x, 1.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(d.normal.z, 0.0, 1e-12);
+  d = surface_distance(c, {2.0, -2.0, 3.0}, 1e-12, false);    // off the corner (1, -1, 1)
+  EXPECT_NEAR(d.value, std::sqrt(6.0), 1e-12);
+  EXPECT_NEAR(d.normal.z, 2.0 / std::sqrt(6.0), 1e-12);
+  d = surface_distance(c, {0.5, 0.2, 0.0}, 1e-12, false);    // inside: 0.5 below +x
+  EXPECT_NEAR(d.value, -0.5, 1e-12);
+  EXPECT_NEAR(d.normal.x, 1.0, 1e-12);
+  // the plane distance off that corner is only 2 (the largest of 1, 1, 2)
+  int face;
+  EXPECT_NEAR(plane_distance(c, {2.0, -2.0, 3.0}, face), 2.0, 1e-12);
+}
+
+TEST(SurfaceDistance, ASphereTouchesASharpTipAtItsRadius)
+{
+  // a 2D wedge of half-angle 15 deg with its tip at the origin, pointing -y: a point r below the
+  // tip is r away, where the plane distance says r sin 15 deg (a sphere of radius r held off
+  // by r / sin 15 deg = 3.9 r); the summed contact of one piece then pushes straight up
+  const double t = std::tan(15.0 * M_PI / 180.0);
+  ConvexPiece w;
+  w.vertices = {{0, 0, -0.5}, {t, 1, -0.5}, {-t, 1, -0.5}, {0, 0, 0.5}, {t, 1, 0.5}, {-t, 1, 0.5}};
+  w.faces = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4, 3}, {1, 2, 5, 4}, {2, 0, 3, 5}};
+  ASSERT_EQ(check_and_build_planes(w, "wedge"), "");
+  const double r = 0.05;
+  const SurfaceDistance d = surface_distance(w, {0.0, -0.5 * r, 0.0}, 1e-12, true);
+  EXPECT_NEAR(d.value, 0.5 * r, 1e-12);
+  int face;
+  EXPECT_NEAR(plane_distance(w, {0.0, -0.5 * r, 0.0}, face), 0.5 * r * std::sin(15.0 * M_PI / 180.0), 1e-12);
+  const Vec3 f = contact_force({w}, {0.0, -0.5 * r, 0.0}, r, 1.0, 1e-12, true, true);
+  EXPECT_NEAR(f.x, 0.0, 1e-12);
+  EXPECT_NEAR(f.y, -0.5 * r, 1e-12);
+  EXPECT_EQ(norm(contact_force({w}, {0.0, -1.01 * r, 0.0}, r, 1.0, 1e-12, true, true)), 0.0);
+  EXPECT_GT(norm(contact_force({w}, {0.0, -1.01 * r, 0.0}, r, 1.0, 1e-12, true, false)), 0.0);
+}
+
+TEST(SurfaceDistance, TheExactContactForceIsMinusTheGradientOffEdgesAndCorners)
+{
+  // outside a convex piece the Euclidean distance is smooth: central differences agree with the
+  // force at points off a face, an edge and a corner of the L's floor, and inside
+  const auto body = l_shape();
+  const double rc = 0.5, k = 1.0, h = 1e-6;
+  for (const Vec3 x : {Vec3{2.2, -0.3, 0.0}, Vec3{2.2, 0.2, 0.0}, Vec3{2.1, 0.15, 0.0}, Vec3{-0.8, 0.2, 0.0},
+                       Vec3{-0.9, 0.3, 0.0}, Vec3{1.9, -0.2, 0.0}}) {
+    const Vec3 f = contact_force(body, x, rc, k, 1e-12, true, true);
+    const double gx = (contact_potential(body, x + Vec3{h, 0, 0}, rc, k, true, true) -
+                       contact_potential(body, x - Vec3{h, 0, 0}, rc, k, true, true)) / (2.0 * h);
+    const double gy = (contact_potential(body, x + Vec3{0, h, 0}, rc, k, true, true) -
+                       contact_potential(body, x - Vec3{0, h, 0}, rc, k, true, true)) / (2.0 * h);
+    EXPECT_NEAR(f.x, -gx, 1e-6) << "at (" << x.x << ", " << x.y << ")";
+    EXPECT_NEAR(f.y, -gy, 1e-6) << "at (" << x.x << ", " << x.y << ")";
+  }
 }
 
 TEST(ContactLaw, SpringLessDamperNeverAttractsAndFrictionIsRegularised)

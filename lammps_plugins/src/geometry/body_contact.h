@@ -105,10 +105,12 @@ struct PieceContact {
 };
 
 // Calls f(const PieceContact &) for every piece within rc of x (phi < rc); the normals are
-// contact_normal's (tie tolerance tol).  Returns how many.
+// contact_normal's (tie tolerance tol).  exact: outside a piece phi is the Euclidean distance
+// to it (surface_distance) instead of its plane distance, which reaches farther beyond sharp
+// edges and vertices.  Returns how many.
 template <class F>
 inline int for_each_piece_contact(const std::vector<ConvexPiece> &pieces, const Vec3 &x, double rc, double tol,
-                                  bool two_d, F &&f)
+                                  bool two_d, bool exact, F &&f)
 {
   int n = 0;
   for (size_t k = 0; k < pieces.size(); ++k) {
@@ -118,11 +120,18 @@ inline int for_each_piece_contact(const std::vector<ConvexPiece> &pieces, const 
       if (two_d && std::fabs(pl.n.z) > 0.5) continue;
       phi = std::max(phi, dot(pl.n, x) - pl.d);
     }
-    if (!(phi < rc)) continue;
+    if (!(phi < rc)) continue;    // the Euclidean distance is never less than the plane distance
     PieceContact c;
     c.piece = static_cast<int>(k);
-    c.phi = phi;
-    c.normal = contact_normal(piece, x, phi, tol, two_d);
+    if (exact && phi > 0.0) {
+      const SurfaceDistance sd = surface_distance(piece, x, tol, two_d);
+      if (!(sd.value < rc)) continue;
+      c.phi = sd.value;
+      c.normal = sd.normal;
+    } else {
+      c.phi = phi;
+      c.normal = contact_normal(piece, x, phi, tol, two_d);
+    }
     f(static_cast<const PieceContact &>(c));
     ++n;
   }
@@ -131,20 +140,20 @@ inline int for_each_piece_contact(const std::vector<ConvexPiece> &pieces, const 
 
 // The contact potential of a point at x: the sum over pieces of k (rc - phi)^2 / 2, phi < rc.
 inline double contact_potential(const std::vector<ConvexPiece> &pieces, const Vec3 &x, double rc, double k,
-                                bool two_d)
+                                bool two_d, bool exact = false)
 {
   double u = 0.0;
-  for_each_piece_contact(pieces, x, rc, 0.0, two_d,
+  for_each_piece_contact(pieces, x, rc, 0.0, two_d, exact,
                          [&](const PieceContact &c) { u += 0.5 * k * (rc - c.phi) * (rc - c.phi); });
   return u;
 }
 
 // The force of that potential on the point: the sum of k (rc - phi) n.
 inline Vec3 contact_force(const std::vector<ConvexPiece> &pieces, const Vec3 &x, double rc, double k, double tol,
-                          bool two_d)
+                          bool two_d, bool exact = false)
 {
   Vec3 f;
-  for_each_piece_contact(pieces, x, rc, tol, two_d,
+  for_each_piece_contact(pieces, x, rc, tol, two_d, exact,
                          [&](const PieceContact &c) { f = f + (k * (rc - c.phi)) * c.normal; });
   return f;
 }

@@ -183,6 +183,70 @@ inline Vec3 contact_normal(const ConvexPiece &p, const Vec3 &x, double value, do
   return len > 0.0 ? (1.0 / len) * sum : sum;
 }
 
+// Signed distance of x to the surface of a convex piece and its gradient, the outward unit
+// normal: inside, the plane distance (exact there: the depth below the nearest face); outside,
+// the Euclidean distance to the closest point of the piece, which lies on a face facing x (its
+// plane distance > 0), inside that face or on its boundary.  Outside it is smooth (C1), so a
+// sphere of radius r touches the piece where the distance is r, at edges and vertices too,
+// where the plane distance falls short of it by up to r (1 / sin(a/2) - 1) at an angle a.
+// skip_z_faces: leave out planes with |n.z| > 0.5 (2D prisms, points in the mid-plane).
+// tol: the tie tolerance of contact_normal inside.
+struct SurfaceDistance {
+  double value = 0.0;
+  Vec3 normal;
+};
+
+inline SurfaceDistance surface_distance(const ConvexPiece &p, const Vec3 &x, double tol, bool skip_z_faces)
+{
+  SurfaceDistance out;
+  double phi = -1e300;
+  for (const auto &pl : p.planes) {
+    if (skip_z_faces && std::fabs(pl.n.z) > 0.5) continue;
+    phi = std::max(phi, dot(pl.n, x) - pl.d);
+  }
+  if (phi <= 0.0) {
+    out.value = phi;
+    out.normal = contact_normal(p, x, phi, tol, skip_z_faces);
+    return out;
+  }
+  double best2 = 1e300;
+  Vec3 closest;
+  for (size_t fi = 0; fi < p.faces.size(); ++fi) {
+    const Plane &pl = p.planes[fi];
+    if (skip_z_faces && std::fabs(pl.n.z) > 0.5) continue;
+    const double s = dot(pl.n, x) - pl.d;
+    if (s <= 0.0) continue;
+    const auto &f = p.faces[fi];
+    const Vec3 y = x - s * pl.n;    // the projection onto the face plane
+    bool inside = true;
+    for (size_t k = 0; k < f.size() && inside; ++k) {
+      const Vec3 &a = p.vertices[f[k]], &b = p.vertices[f[(k + 1) % f.size()]];
+      if (dot(cross(b - a, y - a), pl.n) < 0.0) inside = false;
+    }
+    if (inside) {
+      if (s * s < best2) {
+        best2 = s * s;
+        closest = y;
+      }
+      continue;
+    }
+    for (size_t k = 0; k < f.size(); ++k) {
+      const Vec3 &a = p.vertices[f[k]], &b = p.vertices[f[(k + 1) % f.size()]];
+      const Vec3 ab = b - a;
+      const double t = std::min(1.0, std::max(0.0, dot(x - a, ab) / dot(ab, ab)));
+      const Vec3 c = a + t * ab;
+      const double d2 = dot(x - c, x - c);
+      if (d2 < best2) {
+        best2 = d2;
+        closest = c;
+      }
+    }
+  }
+  out.value = std::sqrt(best2);
+  out.normal = (1.0 / out.value) * (x - closest);
+  return out;
+}
+
 // Radius about the origin of the region in which plane_distance(p, x) < offset: the piece with
 // every face plane pushed out by `offset`, whose vertices lie beyond the piece's own by up to
 // offset / sin(half the edge or vertex angle) at sharp edges, so the bounding radius plus the
@@ -252,7 +316,7 @@ inline std::string convex_hull(const std::vector<Vec3> &pts, ConvexPiece &out)
       }
   if (planes.size() < 4) return "the vertices are coplanar or degenerate (zero volume)";
   out = ConvexPiece();
-  out.vertices = pts;
+  std::vector<int> index(n, -1);    // input point -> hull vertex
   for (const auto &pl : planes) {
     std::vector<int> on;
     Vec3 c;
@@ -260,14 +324,41 @@ inline std::string convex_hull(const std::vector<Vec3> &pts, ConvexPiece &out)
       if (std::fabs(dot(pl.n, pts[m]) - pl.d) <= tol) on.push_back(m);
     for (int m : on) c = c + pts[m];
     c = (1.0 / on.size()) * c;
-    // order counter-clockwise about the outward normal
-    const Vec3 u = (1.0 / norm(pts[on[0]] - c)) * (pts[on[0]] - c);
+    // the face's corners, counter-clockwise about the outward normal: the 2D convex hull
+    // (monotone chain) of the points in its plane, so that a point inside the face or on one of
+    // its edges (a repeated point, the reflex corner of a concave outline) is no corner
+    Vec3 u;
+    for (int m : on)
+      if (norm(pts[m] - c) > norm(u)) u = pts[m] - c;
+    u = (1.0 / norm(u)) * u;
     const Vec3 w = cross(pl.n, u);
     std::sort(on.begin(), on.end(), [&](int a, int b) {
-      const Vec3 da = pts[a] - c, db = pts[b] - c;
-      return std::atan2(dot(da, w), dot(da, u)) < std::atan2(dot(db, w), dot(db, u));
+      const double ua = dot(pts[a] - c, u), ub = dot(pts[b] - c, u);
+      return ua != ub ? ua < ub : dot(pts[a] - c, w) < dot(pts[b] - c, w);
     });
-    out.faces.push_back(on);
+    auto turn = [&](int o, int a, int b) {    // > tol: a left turn o -> a -> b
+      return dot(cross(pts[a] - pts[o], pts[b] - pts[o]), pl.n) / std::max(norm(pts[b] - pts[o]), tol);
+    };
+    std::vector<int> ring;
+    for (int pass = 0; pass < 2; ++pass) {
+      const size_t start = ring.size();
+      for (size_t q = 0; q < on.size(); ++q) {
+        const int m = pass == 0 ? on[q] : on[on.size() - 1 - q];
+        while (ring.size() >= start + 2 && turn(ring[ring.size() - 2], ring.back(), m) <= tol) ring.pop_back();
+        ring.push_back(m);
+      }
+      ring.pop_back();    // the last of each chain starts the other
+    }
+    if (ring.size() < 3) return "the vertices are coplanar or degenerate (zero volume)";
+    std::vector<int> face;
+    for (int m : ring) {
+      if (index[m] < 0) {
+        index[m] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(pts[m]);
+      }
+      face.push_back(index[m]);
+    }
+    out.faces.push_back(face);
   }
   return "";
 }
