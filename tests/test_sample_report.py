@@ -22,8 +22,25 @@ def _ensemble(tmp_path, depths):
             (m / "summary.json").write_text(json.dumps({
                 "depth_um": depth, "crater_volume_um3": 100.0 * depth, "pileup_volume_um3": 10.0,
                 "lip_um": 1.0, "rebound_speed_mps": 50.0, "tumbling": "forward" if k else "backward",
-                "removed_particles": 0, "particles": 1000 * (k + 1), "wall_seconds": 10.0 * (k + 1)}))
+                "removed_particles": 0, "particles": 1000 * (k + 1), "wall_seconds": 10.0 * (k + 1),
+                "particle_id": k + 1}))
     return d
+
+
+def test_the_record_keeps_each_members_figures_and_its_particles_pieces(tmp_path, capsys):
+    """Particles 1-4, the second and fourth of two pieces: members 0, 1 and 3 done (depths 2, 4
+    and 40): the figures of each, with its pieces, and the depth means by pieces, 2 and 22 um."""
+    d = _ensemble(tmp_path, [2.0, 4.0, None, 40.0])
+    (d / "sample.json").write_text(json.dumps({"particles": [
+        {"id": k + 1, "pieces": [{}] * (2 if k % 2 else 1)} for k in range(4)]}))
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(d), "-o", str(out)]) == 0
+    rows = json.loads(out.with_suffix(".json").read_text())["member_figures"]
+    assert sorted(rows) == ["0", "1", "3"]
+    assert rows["3"]["depth_um"] == 40.0 and rows["3"]["pieces"] == 2 and rows["0"]["pieces"] == 1
+    assert rows["1"]["crater_volume_um3"] == 400.0 and rows["1"]["tumbling"] == "forward"
+    assert ("1 piece: 1 members, depth mean 2.0 um; 2 pieces: 2 members, depth mean 22.0 um"
+            in out.read_text())
 
 
 def test_a_sample_part_way_is_recorded_with_its_counts_and_keeps_its_notes(tmp_path, capsys):

@@ -82,7 +82,27 @@ def _figures(ensemble_dir: Path, plan: dict, ids: list[int], summaries: list[dic
         "erosim_git_of_runs": sorted(_run_versions(Path(ensemble_dir), ids)),
         "erosim_git_of_analysis": sorted({(s.get("reanalysed_with") or {}).get("erosim_git", "run's own")
                                           for s in summaries}),
+        "member_figures": _member_figures(Path(ensemble_dir), ids, summaries),
     })
+    return out
+
+
+MEMBER_KEYS = ("particle_id", "depth_um", "crater_volume_um3", "pileup_volume_um3", "lip_um", "rebound_speed_mps",
+               "tumbling", "removed_particles", "energy_drift_percent", "wall_seconds")
+
+
+def _member_figures(ensemble_dir: Path, ids: list[int], summaries: list[dict]) -> dict[str, dict]:
+    """Each member's own figures, with its particle's number of convex pieces (from sample.json),
+    so that the record keeps them once the run directory is gone and records can be joined."""
+    sample = ensemble_dir / "sample.json"
+    pieces = ({int(p["id"]): len(p["pieces"]) for p in json.loads(sample.read_text())["particles"]}
+              if sample.is_file() else {})
+    out = {}
+    for k, s in zip(ids, summaries):
+        row = {key: s.get(key) for key in MEMBER_KEYS}
+        if s.get("particle_id") in pieces:
+            row["pieces"] = pieces[s["particle_id"]]
+        out[str(k)] = row
     return out
 
 
@@ -141,6 +161,14 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
         lines.append(f"- Cost: {w['mean']:.0f} s wall a member on average ({w['min']:.1f}-{w['max']:.0f} s, "
                      f"{w['total'] / 3600:.1f} h in all), {f['target_particles']['min']}-"
                      f"{f['target_particles']['max']} target particles.")
+    by_pieces = {}
+    for row in f["member_figures"].values():
+        if row.get("pieces") is not None:
+            by_pieces.setdefault(row["pieces"], []).append(row["depth_um"])
+    if len(by_pieces) > 1 or any(k > 1 for k in by_pieces):
+        lines.append("- By convex pieces of the particle: " + "; ".join(
+            f"{k} piece{'s' if k != 1 else ''}: {len(v)} members, depth mean {np.mean(v):.1f} um"
+            for k, v in sorted(by_pieces.items())) + ".")
     if f["failed_members"]:
         k = len(f["failed_members"])
         lines.append(f"- Stopped with a diagnostic: {k} member{'s' if k != 1 else ''} "
