@@ -68,6 +68,34 @@ def test_ensemble_runs_resumes_and_reanalyses_only_what_it_must(tmp_path, capsys
     assert "--reanalyze: give --resume DIR" in capsys.readouterr().err
 
 
+def test_members_are_parsed_by_number_and_range_and_a_bad_one_is_named():
+    assert ensemble.parse_members("0-3,7, 9", 10) == {0, 1, 2, 3, 7, 9}
+    with pytest.raises(ValueError, match="'10' is outside the members 0-9"):
+        ensemble.parse_members("2,10", 10)
+    with pytest.raises(ValueError, match="'5-3' is outside"):
+        ensemble.parse_members("5-3", 10)
+    with pytest.raises(ValueError, match="'x' is not a member number"):
+        ensemble.parse_members("1,x", 10)
+
+
+def test_a_share_of_the_members_runs_and_resume_runs_the_rest(tmp_path, capsys):
+    """Three members: --members 0,2 runs those two only; --resume then runs member 1 alone."""
+    scene = tmp_path / "tiny.toml"
+    scene.write_text(TINY)
+    assert cli(["ensemble", str(scene), "--vary", "erodent.speed_mps=20,25,29", "--members", "0,2", "--workers", "2",
+                "--out", str(tmp_path / "runs")]) == 0
+    (edir,) = (tmp_path / "runs").iterdir()
+    assert set(json.loads((edir / "results.json").read_text())) == {"0", "2"}
+    assert not (edir / "member-0001" / "summary.json").exists()
+    assert "1 not run" in capsys.readouterr().out
+    stamp = (edir / "member-0000" / "summary.json").stat().st_mtime_ns
+    assert cli(["ensemble", "--resume", str(edir), "--workers", "1"]) == 0
+    assert set(json.loads((edir / "results.json").read_text())) == {"0", "1", "2"}
+    assert (edir / "member-0000" / "summary.json").stat().st_mtime_ns == stamp
+    assert cli(["ensemble", "--resume", str(edir), "--members", "3"]) == 2
+    assert "'3' is outside the members 0-2" in capsys.readouterr().err
+
+
 def test_ensemble_job_array(tmp_path):
     scene = tmp_path / "tiny.toml"
     scene.write_text(TINY)

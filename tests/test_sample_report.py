@@ -12,7 +12,7 @@ SCENE = {"scene": {"name": "tiny_sample"}, "target": {"spacing_um": 10.0},
 def _ensemble(tmp_path, depths):
     """One planned member per depth; those given a depth are done (None: not run)."""
     d = tmp_path / "ens"
-    d.mkdir()
+    d.mkdir(parents=True)
     members = [{"member": k, "kind": "isolated_3d", "variations": {}} for k in range(len(depths))]
     (d / "plan.json").write_text(json.dumps({"kind": "sample_3d", "scene": SCENE, "members": members}))
     for k, depth in enumerate(depths):
@@ -78,3 +78,27 @@ def test_not_a_sample_ensemble_is_refused(tmp_path, capsys):
     assert "not a sample_3d ensemble" in capsys.readouterr().err
     assert cli(["report", "sample", str(tmp_path), "-o", str(tmp_path / "s.md")]) == 2
     assert "no plan.json" in capsys.readouterr().err
+
+
+def test_records_of_two_shares_of_one_sample_join_and_another_sample_is_refused(tmp_path, capsys):
+    """Share A ran members 0 and 1 (depths 2, 4), share B members 2 and 3 (6, 40) in another
+    directory that is gone once its record is written: B's record joined to A gives the four
+    members, depth mean 13; a record of another seed is refused."""
+    a = _ensemble(tmp_path / "a", [2.0, 4.0, None, None])
+    b = _ensemble(tmp_path / "b", [None, None, 6.0, 40.0])
+    rec_b = tmp_path / "b.md"
+    assert cli(["report", "sample", str(b), "-o", str(rec_b)]) == 0
+    import shutil
+    shutil.rmtree(b)
+    out = tmp_path / "all.md"
+    assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(rec_b.with_suffix(".json"))]) == 0
+    f = json.loads(out.with_suffix(".json").read_text())
+    assert f["member_ids"] == [0, 1, 2, 3] and f["members"] == 4 and f["members_joined"] == 2
+    assert f["depth_um"]["mean"] == 13.0 and f["members_not_run"] == 0
+    assert f["wall_seconds_per_member"]["total"] == 10.0 + 20.0 + 30.0 + 40.0
+    assert "all 4 members done (2 of them from the joined records)" in out.read_text()
+    other = json.loads(rec_b.with_suffix(".json").read_text())
+    other["seed"] = 8
+    (tmp_path / "other.json").write_text(json.dumps(other))
+    assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(tmp_path / "other.json")]) == 2
+    assert "seed = 8, this sample's is 7" in capsys.readouterr().err

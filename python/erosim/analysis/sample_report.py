@@ -53,57 +53,93 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
 
 
-def figures(ensemble_dir: Path, ref: dict | None = None) -> dict:
+def figures(ensemble_dir: Path, ref: dict | None = None, join: list[Path] | None = None) -> dict:
     """Statistics of the members done, with the counts against the measured depth range and the cost."""
-    return _figures(ensemble_dir, *member_summaries(ensemble_dir), ref)
+    return _figures(ensemble_dir, *member_summaries(ensemble_dir), ref, join)
 
 
-def _figures(ensemble_dir: Path, plan: dict, ids: list[int], summaries: list[dict], ref: dict | None) -> dict:
+def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: list[dict], ref: dict | None,
+             join: list[Path] | None = None) -> dict:
+    scene = plan["scene"]
+    own = {"scene": scene["scene"]["name"], "alpha_deg": scene["sample"]["alpha_deg"],
+           "spacing_um": scene["target"]["spacing_um"], "seed": scene["sample"]["seed"],
+           "members_planned": len(plan["members"])}
+    joined, joined_failed, joined_versions = joined_members(join or [], own, set(own_ids))
+    rows = {**joined, **_member_figures_by_id(Path(ensemble_dir), own_ids, own_summaries)}
+    ids = sorted(rows)
+    summaries = [rows[k] for k in ids]
+    failed = {**{k: v for k, v in joined_failed.items() if int(k) not in rows},
+              **_failed_members(Path(ensemble_dir), set(ids))}
+    failed = dict(sorted(failed.items(), key=lambda kv: int(kv[0])))
     if not summaries:
         raise ValueError(f"{ensemble_dir}: no member has finished yet (no member-*/summary.json)")
     ref = ref or reference()
-    scene = plan["scene"]
     low, high = ref["crater_depths_um"]
     depths = np.array([s["depth_um"] for s in summaries], dtype=float)
     wall = [s["wall_seconds"] for s in summaries if s.get("wall_seconds") is not None]
     out = statistics(summaries)
-    failed = _failed_members(Path(ensemble_dir), set(ids))
     out.update({
         "failed_members": failed, "members_not_run": len(plan["members"]) - len(ids) - len(failed),
-        "scene": scene["scene"]["name"], "alpha_deg": scene["sample"]["alpha_deg"],
-        "spacing_um": scene["target"]["spacing_um"], "seed": scene["sample"]["seed"],
-        "members_planned": len(plan["members"]), "member_ids": ids,
+        **own, "member_ids": ids,
+        "joined_from": [Path(p).name for p in (join or [])],
         "below_measured_range": int((depths < low).sum()), "above_measured_range": int((depths > high).sum()),
         "measured_depth_range_um": [low, high],
         "wall_seconds_per_member": ({"mean": float(np.mean(wall)), "min": float(np.min(wall)),
                                      "max": float(np.max(wall)), "total": float(np.sum(wall))} if wall else None),
         "target_particles": {"min": int(min(s["particles"] for s in summaries)),
                              "max": int(max(s["particles"] for s in summaries))},
-        "erosim_git_of_runs": sorted(_run_versions(Path(ensemble_dir), ids)),
+        "erosim_git_of_runs": sorted(_run_versions(Path(ensemble_dir), own_ids) | joined_versions),
         "erosim_git_of_analysis": sorted({(s.get("reanalysed_with") or {}).get("erosim_git", "run's own")
                                           for s in summaries}),
-        "member_figures": _member_figures(Path(ensemble_dir), ids, summaries),
+        "members_joined": len(joined),
+        "member_figures": {str(k): rows[k] for k in ids},
     })
     return out
 
 
-MEMBER_KEYS = ("particle_id", "depth_um", "crater_volume_um3", "pileup_volume_um3", "lip_um", "rebound_speed_mps",
-               "tumbling", "removed_particles", "energy_drift_percent", "wall_seconds")
-
-
-def _member_figures(ensemble_dir: Path, ids: list[int], summaries: list[dict]) -> dict[str, dict]:
-    """Each member's own figures, with its particle's number of convex pieces (from sample.json),
-    so that the record keeps them once the run directory is gone and records can be joined."""
+def _member_figures_by_id(ensemble_dir: Path, ids: list[int], summaries: list[dict]) -> dict[int, dict]:
+    """Each member's own figures (the numbers and words of its summary), with its particle's
+    number of convex pieces (from sample.json), so that the record keeps them once the run
+    directory is gone and records of shares of one sample can be joined (``--join``)."""
     sample = ensemble_dir / "sample.json"
     pieces = ({int(p["id"]): len(p["pieces"]) for p in json.loads(sample.read_text())["particles"]}
               if sample.is_file() else {})
     out = {}
     for k, s in zip(ids, summaries):
-        row = {key: s.get(key) for key in MEMBER_KEYS}
+        row = {key: v for key, v in s.items() if not isinstance(v, (list, dict))}
         if s.get("particle_id") in pieces:
             row["pieces"] = pieces[s["particle_id"]]
-        out[str(k)] = row
+        out[int(k)] = row
     return out
+
+
+JOIN_KEYS = ("scene", "seed", "spacing_um", "alpha_deg", "members_planned")
+
+
+def joined_members(records: list[Path], own: dict, done: set[int]) -> tuple[dict[int, dict], dict[str, str], set]:
+    """Members of earlier records (``erosim report sample ... -o X.md``'s JSON) of the same sample
+    that this ensemble has not done: their summaries by member, their stops, their run versions.
+    A record of another scene, seed, spacing, angle or size is refused by name."""
+    members: dict[int, dict] = {}
+    failed: dict[str, str] = {}
+    versions: set = set()
+    for path in records:
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"--join {path}: record not found")
+        rec = json.loads(path.read_text())
+        if "member_figures" not in rec:
+            raise ValueError(f"--join {path}: the record keeps no member figures (written before they were kept)")
+        for key in JOIN_KEYS:
+            if rec.get(key) != own.get(key):
+                raise ValueError(f"--join {path}: {key} = {rec.get(key)!r}, this sample's is {own.get(key)!r}; "
+                                 "only shares of one sample join")
+        for k, row in rec["member_figures"].items():
+            if int(k) not in done and int(k) not in members:
+                members[int(k)] = row
+        failed.update({k: v for k, v in rec.get("failed_members", {}).items() if int(k) not in done})
+        versions.update(rec.get("erosim_git_of_runs", []))
+    return members, failed, versions
 
 
 def _failed_members(ensemble_dir: Path, done: set[int]) -> dict[str, str]:
@@ -124,7 +160,7 @@ def _run_versions(ensemble_dir: Path, ids: list[int]) -> set[str]:
 
 
 def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: list[str] | None = None,
-             ref: dict | None = None) -> Path:
+             ref: dict | None = None, join: list[Path] | None = None) -> Path:
     """Write OUTPUT (Markdown), OUTPUT.json (the figures) and OUTPUT.png (the distributions).
     ``notes`` (Markdown lines) go under Notes and into the JSON; without them the notes of an
     earlier OUTPUT.json are kept, so regenerating the record does not lose them."""
@@ -134,14 +170,17 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
         notes = json.loads(output.with_suffix(".json").read_text()).get("notes")
     ref = ref or reference()
     plan, ids, summaries = member_summaries(ensemble_dir)
-    f = _figures(ensemble_dir, plan, ids, summaries, ref)
+    f = _figures(ensemble_dir, plan, ids, summaries, ref, join)
+    summaries = [f["member_figures"][str(k)] for k in f["member_ids"]]    # with the joined members
     n, planned = f["members"], f["members_planned"]
     done = "all" if n == planned else f"{n} of"
     title = title or f"Isolated impacts of the sample at {f['alpha_deg']:g} deg, {f['spacing_um']:g} um"
     low, high = f["measured_depth_range_um"]
     lines = [f"# {title}", "",
-             f"Generated by `erosim report sample {Path(ensemble_dir).name} -o {output.name}` from the ensemble "
-             f"of scene `{f['scene']}` (seed {f['seed']}): {done} {planned} members done.", "",
+             f"Generated by `erosim report sample {Path(ensemble_dir).name} -o {output.name}"
+             + "".join(f" --join {name}" for name in f["joined_from"]) + "` from the ensemble "
+             f"of scene `{f['scene']}` (seed {f['seed']}): {done} {planned} members done"
+             + (f" ({f['members_joined']} of them from the joined records)" if f["members_joined"] else "") + ".", "",
              "| quantity | mean | sd | median | min | max | n |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for label, key in ROWS:
         q = f.get(key)

@@ -27,6 +27,8 @@ def add_parser(sub):
     p.add_argument("--walltime", default="01:00:00")
     p.add_argument("--reanalyze", action="store_true",
                    help="with --resume: analyse the finished members again with this version, run nothing")
+    p.add_argument("--members", help="run only these members, e.g. 0-59,70 (a share of the ensemble for one job or "
+                                     "session; the others wait for a later --resume)")
     p.add_argument("--mpi", action="store_true",
                    help="run the members over MPI ranks (mpi4py): start as mpiexec -n N erosim ensemble ... --mpi")
 
@@ -58,6 +60,9 @@ def main(args) -> int:
             ensemble_dir = ensemble.create(args.out, base, ensemble.parse_vary(args.vary))
         print(f"erosim ensemble: {ensemble_dir}")
     plan = json.loads((ensemble_dir / "plan.json").read_text())
+    share = ensemble.parse_members(args.members, len(plan["members"])) if args.members else None
+    if share is not None and (args.scheduler or args.reanalyze):
+        raise ValueError("--members: not with --scheduler (the job array runs every member) or --reanalyze")
     if args.scheduler:
         n = len(plan["members"])
         req = JobRequest(name=ensemble_dir.name[:64].replace(" ", "_"), workdir=str(ensemble_dir.resolve()),
@@ -70,7 +75,7 @@ def main(args) -> int:
         results = ensemble.reanalyze(ensemble_dir)
     else:
         results = ensemble.run(ensemble_dir, workers=args.workers, progress=not args.mpi,
-                               executor="mpi" if args.mpi else "process")
+                               executor="mpi" if args.mpi else "process", members=share)
     if args.mpi:
         from mpi4py import MPI
 

@@ -5,9 +5,11 @@
 the fidelity ladder side by side on the same rows (errors, mechanisms, tumbling, CPU cost), one
 `erosim validate` report per rung.
 
-``erosim report sample ENSEMBLE_DIR -o docs/sample.md [--notes NOTES.md]``: the record of a
-sample of isolated impacts (a sample_3d ensemble, finished or part way) beside the measured
-figures, with its distributions and a JSON of the figures."""
+``erosim report sample ENSEMBLE_DIR -o docs/sample.md [--notes NOTES.md] [--join EARLIER.json]``:
+the record of a sample of isolated impacts (a sample_3d ensemble, finished or part way) beside
+the measured figures, with its distributions and a JSON of the figures and of every member;
+``--join`` adds the members of earlier records of other shares of the same sample (run as
+``--members`` shares in other jobs or sessions)."""
 
 from __future__ import annotations
 
@@ -27,6 +29,9 @@ def add_parser(sub):
     p.add_argument("report", nargs="+",
                    help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory)")
     p.add_argument("--notes", help="sample: a Markdown file whose lines go under Notes (default: keep the earlier ones)")
+    p.add_argument("--join", action="append", default=[],
+                   help="sample: an earlier record (its JSON) of another share of the same sample, whose members "
+                        "this ensemble has not done join the figures (repeatable)")
     p.add_argument("--cases", default=str(RHOMBOID_CASES),
                    help="the CSV validated (for the reference model's columns); default: the packaged one")
     p.add_argument("--title")
@@ -58,7 +63,8 @@ def main(args) -> int:
             if not Path(args.notes).is_file():
                 raise FileNotFoundError(f"--notes {args.notes}: file not found")
             notes = Path(args.notes).read_text().rstrip("\n").splitlines()
-        out = sample_report.markdown(Path(args.report[0]), Path(args.output), args.title, notes)
+        out = sample_report.markdown(Path(args.report[0]), Path(args.output), args.title, notes,
+                                     join=[Path(p) for p in args.join])
         print(f"erosim report: {out}")
         return 0
     reports = [read_report(name) for name in args.report]

@@ -22,6 +22,8 @@ def add_parser(sub):
     p.add_argument("--np", type=int, default=None, help="MPI ranks (default: the scene's run.nprocs)")
     p.add_argument("--out", default="runs", help="directory that receives the run directory")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--members", help="sample scenes: run only these members, e.g. 0-59,70 (a share of the sample; "
+                                     "erosim ensemble --resume DIR runs the rest)")
     p.add_argument("--script-only", action="store_true",
                    help="with --resume, for a single impact: render the input that continues it (from its newest "
                         "checkpoint, else from the start), print its name ('finished' when LAMMPS has finished) "
@@ -34,7 +36,7 @@ def main(args) -> int:
             raise ValueError("--script-only: give --resume DIR, the single impact to continue")
         return print_resume_script(Path(args.resume))
     if args.resume:
-        return resume(Path(args.resume), args.np or 1, not args.no_progress)
+        return resume(Path(args.resume), args.np or 1, not args.no_progress, getattr(args, "members", None))
     if not args.scene:
         raise ValueError("give a scene file, or --resume DIR")
     if is_partscale_file(args.scene):          # scene.engine = "liggghts": the part-scale DEM workflow
@@ -51,13 +53,21 @@ def main(args) -> int:
         with _failure_recorded(run_dir):
             overlapping.prepare(spec, run_dir)
             return _finish_overlapping(run_dir, args.np or scene.run.nprocs)
+    members_text = getattr(args, "members", None)
+    if members_text and scene.scene.kind != "sample_3d":
+        raise ValueError(f"--members: only for sample scenes (kind sample_3d); {args.scene} is {scene.scene.kind}")
     if scene.scene.kind == "sample_3d":
+        # checked before anything is created: the members are the sample's particles
+        share = ensemble.parse_members(members_text, scene.sample.n_particles) if members_text else None
         run_dir = new_scene_run_dir(args.out, args.scene, scene)
         with _failure_recorded(run_dir):
             members = sample_impacts.create(run_dir, scene, Path(args.scene))
+            if share is not None:      # a sample file may hold another number of particles
+                share = ensemble.parse_members(members_text, len(members))
             workers = args.np or scene.sample.workers
-            print(f"erosim run: {scene.scene.name} -> {run_dir}: {len(members)} isolated impacts on {workers} worker(s)")
-            return _finish_sample(run_dir, workers, not args.no_progress)
+            which = f"{len(share)} of {len(members)}" if share is not None else f"{len(members)}"
+            print(f"erosim run: {scene.scene.name} -> {run_dir}: {which} isolated impacts on {workers} worker(s)")
+            return _finish_sample(run_dir, workers, not args.no_progress, share)
     if scene.scene.kind == "sequence_2d":
         spec = scene.sequence_spec()
         run_dir = new_scene_run_dir(args.out, args.scene, scene)
@@ -145,8 +155,8 @@ def _finish_overlapping(run_dir: Path, nprocs: int) -> int:
     return 0
 
 
-def _finish_sample(run_dir: Path, workers: int, progress: bool) -> int:
-    results = ensemble.run(run_dir, workers=workers, progress=progress)
+def _finish_sample(run_dir: Path, workers: int, progress: bool, share: set[int] | None = None) -> int:
+    results = ensemble.run(run_dir, workers=workers, progress=progress, members=share)
     stats = sample_impacts.finish(run_dir, results)
     failed = stats["failed_members"]
     mean = stats.get("crater_volume_um3", {}).get("mean")
@@ -178,7 +188,7 @@ def print_resume_script(run_dir: Path) -> int:
     return 0
 
 
-def resume(run_dir: Path, nprocs: int, progress: bool) -> int:
+def resume(run_dir: Path, nprocs: int, progress: bool, members_text: str | None = None) -> int:
     """Continue an interrupted run: a sequence from its last complete group; a single impact
     whose LAMMPS run finished is only analysed again, one that did not continues from its newest
     complete checkpoint (or runs again from the start where it has none)."""
@@ -186,7 +196,11 @@ def resume(run_dir: Path, nprocs: int, progress: bool) -> int:
 
     plan = run_dir / "plan.json"
     if plan.is_file() and json.loads(plan.read_text()).get("kind") == "sample_3d":
-        return _finish_sample(run_dir, nprocs, progress)
+        n = len(json.loads(plan.read_text())["members"])
+        share = ensemble.parse_members(members_text, n) if members_text else None
+        return _finish_sample(run_dir, nprocs, progress, share)
+    if members_text:
+        raise ValueError(f"--members: {run_dir} is not a sample ensemble (no sample_3d plan.json)")
     scene = run_dir / "scene.json"
     if not scene.is_file():
         raise FileNotFoundError(f"{run_dir}: not an erosim run directory (no scene.json)")

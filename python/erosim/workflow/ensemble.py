@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import itertools
 import json
+import re
 import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -153,8 +154,27 @@ def create(out: str | Path, base: dict, vary: list[tuple[str, list]], members: l
     return ensemble_dir
 
 
-def run(ensemble_dir: str | Path, workers: int = 1, progress: bool = True, executor: str = "process") -> dict:
-    """Run every member without a summary.json; returns {member: summary or error}.
+def parse_members(text: str, n: int) -> set[int]:
+    """Members "0-59,70,80-89" of an ensemble of n (0-based, ranges inclusive); a clear error
+    names the part out of 0..n-1 or not a number."""
+    out: set[int] = set()
+    for part in str(text).split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        if not m:
+            raise ValueError(f"--members {text!r}: {part!r} is not a member number or a range a-b")
+        a = int(m.group(1))
+        b = int(m.group(2)) if m.group(2) is not None else a
+        if a > b or b >= n:
+            raise ValueError(f"--members {text!r}: {part!r} is outside the members 0-{n - 1}")
+        out.update(range(a, b + 1))
+    return out
+
+
+def run(ensemble_dir: str | Path, workers: int = 1, progress: bool = True, executor: str = "process",
+        members: set[int] | None = None) -> dict:
+    """Run every member without a summary.json (only those of ``members`` if given: a share of
+    the ensemble, for one of several jobs or sessions); returns {member: summary or error}.
 
     executor "process": a local pool of ``workers`` processes.  "mpi": the ranks of
     MPI.COMM_WORLD (start as ``mpiexec -n N erosim ensemble ... --mpi``): rank 0 keeps the books
@@ -166,15 +186,17 @@ def run(ensemble_dir: str | Path, workers: int = 1, progress: bool = True, execu
         with MPICommExecutor(MPI.COMM_WORLD, root=0) as pool:
             if pool is None:
                 return {}
-            return _run_with(pool, Path(ensemble_dir), progress)
+            return _run_with(pool, Path(ensemble_dir), progress, members)
     if executor != "process":
         raise ValueError(f"executor {executor!r}: allowed are process, mpi")
     with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
-        return _run_with(pool, Path(ensemble_dir), progress)
+        return _run_with(pool, Path(ensemble_dir), progress, members)
 
 
-def _run_with(pool, ensemble_dir: Path, progress: bool) -> dict:
+def _run_with(pool, ensemble_dir: Path, progress: bool, share: set[int] | None = None) -> dict:
     members = json.loads((ensemble_dir / "plan.json").read_text())["members"]
+    if share is not None:
+        members = [m for m in members if int(m["member"]) in share]
     results_path = ensemble_dir / "results.json"
     results = json.loads(results_path.read_text()) if results_path.exists() else {}
     todo = [m for m in members
