@@ -40,7 +40,12 @@ def test_oblique_spinning_impact_conserves_momentum_and_energy(lammps, mu):
     assert e["v_econtacts"].max() >= 5             # there was an impact (an edge first)
     assert np.linalg.norm(traj[-1][6:9]) < 0.5 * 40.0   # that took most of the cube's speed
     if mu > 0:
-        assert e["f_ero[2]"][-1] > 0.01 * etot[0]  # friction did work (tallied as sliding energy)
+        # friction did work, tallied as sliding energy: 0.95 % of the total with the exact contact
+        # surface (11.3 % with the plane distance, whose normal flips across the edge's diagonal
+        # and makes the particles under the leading edge slide along the face they are held to)
+        assert e["f_ero[2]"][-1] > 0.005 * etot[0]
+    else:
+        assert e["f_ero[2]"][-1] == 0.0
 
 
 def test_cube_landing_flat_rebounds_without_rotation(lammps):

@@ -70,7 +70,7 @@ static double pair_inverse_mass(const erosim::ErodentBody &a, double ra, const e
 
 FixErodent::FixErodent(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), contact_radius(0.0), stiffness(0.0), stiffness_factor(1.0), stiffness_given(0),
-    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), exact_surface(0), tunnel_fraction(0.05), leave_height(-1e300),
+    damping_ratio(0.0), mu(0.1), slip_velocity(0.0), exact_surface(1), tunnel_fraction(0.05), leave_height(-1e300),
     rest_fraction(0.0), rest_time(0.0),
     up_axis(domain->dimension == 2 ? 1 : 2), reach_rc(-1.0), in_reach(0), erodent_contact(1), body_points(0), substeps_given(0),
     substep_angle(0.1), substeps(1), substeps_used(1), pair_h(0.0), dtv(0.0), dtf(0.0), contact_energy(0.0),
@@ -541,12 +541,15 @@ void FixErodent::update_rest()
   for (size_t e = 0; e < bodies.size(); ++e) {
     if (rest[e].at_rest || !dyn[e].active) continue;
     const double ke = compute_array(static_cast<int>(e), 16);
-    const bool resting = erosim::is_resting(dyn[e].touched != 0, dyn[e].contacts, ke, rest_fraction, launch_ke[e]);
+    const double v_up = up_axis == 1 ? bodies[e].v.y : bodies[e].v.z;
+    const bool resting =
+        erosim::is_resting(dyn[e].touched != 0, dyn[e].contacts, v_up > 0.0, ke, rest_fraction, launch_ke[e]);
     if (!erosim::advance_rest(rest[e], resting, t, rest_time)) continue;
     if (comm->me == 0)
       utils::logmesg(lmp,
-                     "fix erodent: erodent {} at rest at step {} (t = {:.6g} s): in contact ({} contacts) with "
-                     "kinetic energy below {:.3g} of its launch's ({:.6g} J) for {:.3g} s; counted as done\n",
+                     "fix erodent: erodent {} at rest at step {} (t = {:.6g} s): in contact ({} contacts now) or "
+                     "sinking, with kinetic energy below {:.3g} of its launch's ({:.6g} J) for {:.3g} s; counted as "
+                     "done\n",
                      bodies[e].id, update->ntimestep, t, dyn[e].contacts, rest_fraction, launch_ke[e], rest_time);
   }
 }

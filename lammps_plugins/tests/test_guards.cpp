@@ -59,12 +59,14 @@ TEST(TensileClump, OnlyIntactParticlesInTension)
   EXPECT_DOUBLE_EQ(clump_distance_squared(0.3, 10.0), 9.0);
 }
 
-TEST(RestClock, RestsOnlyInContactBelowTheFraction)
+TEST(RestClock, RestsBelowTheFractionInContactOrSinking)
 {
-  EXPECT_TRUE(erosim::is_resting(true, 3, 0.9, 0.01, 100.0));
-  EXPECT_FALSE(erosim::is_resting(true, 3, 1.0, 0.01, 100.0));      // at the fraction: not below
-  EXPECT_FALSE(erosim::is_resting(true, 0, 0.0, 0.01, 100.0));      // out of contact
-  EXPECT_FALSE(erosim::is_resting(false, 3, 0.0, 0.01, 100.0));     // has not struck yet
+  EXPECT_TRUE(erosim::is_resting(true, 3, false, 0.9, 0.01, 100.0));
+  EXPECT_TRUE(erosim::is_resting(true, 3, true, 0.9, 0.01, 100.0));      // rocking in contact
+  EXPECT_FALSE(erosim::is_resting(true, 3, false, 1.0, 0.01, 100.0));    // at the fraction: not below
+  EXPECT_TRUE(erosim::is_resting(true, 0, false, 0.0, 0.01, 100.0));     // out of contact, hovering
+  EXPECT_FALSE(erosim::is_resting(true, 0, true, 0.0, 0.01, 100.0));     // out of contact and rising: leaving
+  EXPECT_FALSE(erosim::is_resting(false, 3, false, 0.0, 0.01, 100.0));   // has not struck yet
 }
 
 TEST(RestClock, AtRestAfterAnUnbrokenSpanAndLatched)

@@ -8,11 +8,15 @@
 
 namespace erosim {
 
-// An erodent rests while it is in contact with a kinetic energy below a fraction of its launch
-// energy; what energy it has left can then do at most that fraction of the impact's work
-inline bool is_resting(bool touched, int contacts, double kinetic_energy, double fraction, double launch_energy)
+// An erodent rests, once it has struck, while its kinetic energy is below a fraction of its
+// launch energy, in contact or out of contact but not rising: what energy it has left can then
+// do at most that fraction of the impact's work.  Out of contact and sinking it hovers in its
+// crater, over particles that have sprung back a little, and would otherwise hold the run to
+// its time limit; out of contact and rising it is leaving, which is the other way of being done.
+inline bool is_resting(bool touched, int contacts, bool rising, double kinetic_energy, double fraction,
+                       double launch_energy)
 {
-  return touched && contacts > 0 && kinetic_energy < fraction * launch_energy;
+  return touched && (contacts > 0 || !rising) && kinetic_energy < fraction * launch_energy;
 }
 
 // The time a rest began (since < 0: not resting) and whether it has lasted `duration`: the
