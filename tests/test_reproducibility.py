@@ -37,17 +37,35 @@ def test_same_scene_twice_gives_identical_results(square_run, tmp_path):
     assert (second / "erodent.txt").read_bytes() == (first / "erodent.txt").read_bytes()
 
 
+def _profile(run_dir):
+    import h5py
+
+    with h5py.File(run_dir / "results.h5") as h5:
+        return h5["profile/x"][()], h5["profile/z"][()]
+
+
 @pytest.mark.mpi
 def test_one_and_two_ranks_give_the_same_crater(square_run, tmp_path):
-    _, one = square_run
-    two = json.loads((_run(datafiles.SQUARE_60UM, tmp_path / "np2", nprocs=2) / "summary.json").read_text())
+    """The surfaces agree point by point, and so do the crater's measures.  The pile-up volume
+    is compared as the raised part of the whole profile: the summary's pile-up counts only the
+    raised stretches near the crater that rise above a tolerance (0.02 spacings), so a cell
+    within nanometres of that threshold moves a stretch in or out (measured: profiles within
+    2 nm, the summary's pile-up 3.3 % apart)."""
+    first, one = square_run
+    run_two = _run(datafiles.SQUARE_60UM, tmp_path / "np2", nprocs=2)
+    two = json.loads((run_two / "summary.json").read_text())
     diff = {k: two[k] - one[k] for k in ("depth_um", "lip_um", "crater_area_um2", "pileup_volume_mm3",
                                          "rebound_speed_mps")}
     print("1 vs 2 ranks:", {k: f"{v:+.3g}" for k, v in diff.items()})
     assert abs(diff["depth_um"]) <= LENGTH_TOL_UM and abs(diff["lip_um"]) <= LENGTH_TOL_UM
+    (x1, z1), (x2, z2) = _profile(first), _profile(run_two)
+    np.testing.assert_array_equal(x1, x2)
+    assert np.nanmax(np.abs(z2 - z1)) * 1e6 <= LENGTH_TOL_UM
+    surface = float(np.nanmedian(z1[:10]))      # the far field, the same level for both
+    raised1, raised2 = (np.nansum(np.clip(z - surface, 0.0, None)) for z in (z1, z2))
+    assert raised2 == pytest.approx(raised1, rel=AREA_REL)
     assert two["crater_area_um2"] == pytest.approx(one["crater_area_um2"], rel=AREA_REL)
     assert two["crater_volume_mm3"] == pytest.approx(one["crater_volume_mm3"], rel=AREA_REL)
-    assert two["pileup_volume_mm3"] == pytest.approx(one["pileup_volume_mm3"], rel=AREA_REL)
     assert two["rebound_speed_mps"] == pytest.approx(one["rebound_speed_mps"], rel=REBOUND_REL)
     assert (two["tumbling"], two["mechanism"], two["particles"]) == (one["tumbling"], one["mechanism"], one["particles"])
 
