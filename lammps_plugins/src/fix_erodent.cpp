@@ -5,10 +5,12 @@
    rigid body (mass, centroid and inertia tensor computed exactly from its convex pieces and its
    density), integrated with velocity Verlet for translation and the symmetric principal-axis
    splitting of Dullweber, Leimkuhler & McLachlan for rotation.  Contact: every convex piece of
-   an erodent whose plane distance phi to a particle's centre (the largest signed distance to
-   its face planes) is below the contact radius r_c pushes the particle out along its maximising
-   face's normal by a penalty force k (r_c - phi), the pieces' forces adding as a DEM clump's
-   (geometry/body_contact.h), with optional normal damping and regularised Coulomb friction; the
+   an erodent whose signed distance phi to a particle's centre is below the contact radius r_c
+   pushes the particle out along its normal by a penalty force k (r_c - phi), the pieces' forces
+   adding as a DEM clump's (geometry/body_contact.h); phi is minus the depth below the nearest face
+   inside, and outside the Euclidean distance to the piece (surface exact, the default) or the
+   largest face-plane distance (surface planes); with optional normal damping and regularised
+   Coulomb friction; the
    erodent gets the opposite force, applied at the particle, so linear and angular momentum of
    erodents plus target are conserved exactly.  Erodents touch each other through the same
    penalty law: surface points of one (vertices and edge points, r_c apart) inside another are
