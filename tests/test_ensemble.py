@@ -105,3 +105,18 @@ def test_ensemble_job_array(tmp_path):
     job = (edir / "job.sh").read_text()
     assert "#SBATCH --array=0-2" in job and 'member-$(printf %04d "$SLURM_ARRAY_TASK_ID")' in job
     assert all((edir / f"member-{k:04d}" / "in.lammps").is_file() for k in range(3))
+
+
+def test_run_members_is_checked_before_anything_is_created(tmp_path, capsys):
+    """erosim run --members: a range outside the sample's 124 particles, or a scene that is no
+    sample, is refused by name and leaves no run directory."""
+    from datafiles import SAMPLE_3D_SCENES
+
+    out = tmp_path / "runs"
+    assert cli(["run", str(SAMPLE_3D_SCENES[1]), "--members", "100-124", "--out", str(out)]) == 2
+    assert "'100-124' is outside the members 0-123" in capsys.readouterr().err
+    scene = tmp_path / "tiny.toml"
+    scene.write_text(TINY)
+    assert cli(["run", str(scene), "--members", "0", "--out", str(out)]) == 2
+    assert "--members: only for sample scenes" in capsys.readouterr().err
+    assert not out.exists() or not any(out.iterdir())
