@@ -115,16 +115,12 @@ inline int for_each_piece_contact(const std::vector<ConvexPiece> &pieces, const 
   int n = 0;
   for (size_t k = 0; k < pieces.size(); ++k) {
     const auto &piece = pieces[k];
-    double phi = -1e300;
-    for (const auto &pl : piece.planes) {
-      if (two_d && std::fabs(pl.n.z) > 0.5) continue;
-      phi = std::max(phi, dot(pl.n, x) - pl.d);
-    }
+    const double phi = largest_plane_distance(piece, x, two_d);
     if (!(phi < rc)) continue;    // the Euclidean distance is never less than the plane distance
     PieceContact c;
     c.piece = static_cast<int>(k);
     if (exact && phi > 0.0) {
-      const SurfaceDistance sd = surface_distance(piece, x, tol, two_d);
+      const SurfaceDistance sd = distance_from_outside(piece, x, two_d);
       if (!(sd.value < rc)) continue;
       c.phi = sd.value;
       c.normal = sd.normal;

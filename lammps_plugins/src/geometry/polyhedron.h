@@ -183,32 +183,27 @@ inline Vec3 contact_normal(const ConvexPiece &p, const Vec3 &x, double value, do
   return len > 0.0 ? (1.0 / len) * sum : sum;
 }
 
-// Signed distance of x to the surface of a convex piece and its gradient, the outward unit
-// normal: inside, the plane distance (exact there: the depth below the nearest face); outside,
-// the Euclidean distance to the closest point of the piece, which lies on a face facing x (its
-// plane distance > 0), inside that face or on its boundary.  Outside it is smooth (C1), so a
-// sphere of radius r touches the piece where the distance is r, at edges and vertices too,
-// where the plane distance falls short of it by up to r (1 / sin(a/2) - 1) at an angle a.
-// skip_z_faces: leave out planes with |n.z| > 0.5 (2D prisms, points in the mid-plane).
-// tol: the tie tolerance of contact_normal inside.
+// A signed distance to a convex piece and its outward unit normal (surface_distance).
 struct SurfaceDistance {
   double value = 0.0;
   Vec3 normal;
 };
 
-inline SurfaceDistance surface_distance(const ConvexPiece &p, const Vec3 &x, double tol, bool skip_z_faces)
+// plane_distance leaving out, with skip_z_faces, the planes with |n.z| > 0.5 (2D prisms).
+inline double largest_plane_distance(const ConvexPiece &p, const Vec3 &x, bool skip_z_faces)
 {
-  SurfaceDistance out;
   double phi = -1e300;
   for (const auto &pl : p.planes) {
     if (skip_z_faces && std::fabs(pl.n.z) > 0.5) continue;
     phi = std::max(phi, dot(pl.n, x) - pl.d);
   }
-  if (phi <= 0.0) {
-    out.value = phi;
-    out.normal = contact_normal(p, x, phi, tol, skip_z_faces);
-    return out;
-  }
+  return phi;
+}
+
+// The outside part of surface_distance, for x whose largest plane distance is > 0.
+inline SurfaceDistance distance_from_outside(const ConvexPiece &p, const Vec3 &x, bool skip_z_faces)
+{
+  SurfaceDistance out;
   double best2 = 1e300;
   Vec3 closest;
   for (size_t fi = 0; fi < p.faces.size(); ++fi) {
@@ -244,6 +239,24 @@ inline SurfaceDistance surface_distance(const ConvexPiece &p, const Vec3 &x, dou
   }
   out.value = std::sqrt(best2);
   out.normal = (1.0 / out.value) * (x - closest);
+  return out;
+}
+
+// Signed distance of x to the surface of a convex piece and its gradient, the outward unit
+// normal: inside, the plane distance (exact there: the depth below the nearest face); outside,
+// the Euclidean distance to the closest point of the piece, which lies on a face facing x (its
+// plane distance > 0), inside that face or on its boundary.  Outside it is smooth (C1), so a
+// sphere of radius r touches the piece where the distance is r, at edges and vertices too,
+// where the plane distance falls short of it by up to r (1 / sin(a/2) - 1) at an angle a.
+// skip_z_faces: leave out planes with |n.z| > 0.5 (2D prisms, points in the mid-plane).
+// tol: the tie tolerance of contact_normal inside.
+inline SurfaceDistance surface_distance(const ConvexPiece &p, const Vec3 &x, double tol, bool skip_z_faces)
+{
+  const double phi = largest_plane_distance(p, x, skip_z_faces);
+  if (phi > 0.0) return distance_from_outside(p, x, skip_z_faces);
+  SurfaceDistance out;
+  out.value = phi;
+  out.normal = contact_normal(p, x, phi, tol, skip_z_faces);
   return out;
 }
 
