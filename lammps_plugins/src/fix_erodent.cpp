@@ -511,7 +511,7 @@ bool FixErodent::has_left(size_t e) const
 {
   const auto &b = bodies[e];
   const int up = up_axis;
-  const double v_up = up == 1 ? b.v.y : b.v.z;
+  const double v_up = erosim::component(b.v, up);
   const bool height_set = leave_height_given();
   if (!dyn[e].active || dyn[e].contacts != 0) return false;
   if (flight_misses_the_target(e)) return true;
@@ -524,7 +524,7 @@ bool FixErodent::has_left(size_t e) const
   for (const auto &piece : b.pieces)
     for (const auto &v : piece.vertices) {
       const erosim::Vec3 x = b.x + erosim::rotate(r, v);
-      if ((up == 1 ? x.y : x.z) <= leave_height) return false;
+      if (erosim::component(x, up) <= leave_height) return false;
     }
   return true;
 }
@@ -741,7 +741,7 @@ void FixErodent::compute_contacts()
     dyn[e].torque = Vec3();
     dyn[e].contacts = 0;
     if (!dyn[e].active) continue;
-    const double centre_up = up == 1 ? bodies[e].x.y : bodies[e].x.z;
+    const double centre_up = erosim::component(bodies[e].x, up);
     if (centre_up - reach[e] > top) continue;
     active.push_back(e);
   }
@@ -1048,7 +1048,7 @@ void FixErodent::stop_if_tunnelling(const std::vector<int> &active, double botto
   const int up = up_axis;
   for (int e : active) {
     const auto &b = bodies[e];
-    const double c = up == 1 ? b.x.y : b.x.z;
+    const double c = erosim::component(b.x, up);
     if (c < bottom)
       error->all(FLERR,
                  "fix erodent: erodent {} (speed {:.4g}) has passed through the target at step {}: its centroid "

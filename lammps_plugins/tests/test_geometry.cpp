@@ -197,6 +197,15 @@ TEST(Parser, BuildsBodiesAndReportsLines)
             std::string::npos);
 }
 
+TEST(Vec3, ComponentIndexesTheLabAxesAsLammpsDoes)
+{
+  // fix erodent reads the erodent's height and speed along `up` (1: y, 2: z) with this
+  const Vec3 a = {1.5, -2.0, 7.25};
+  EXPECT_EQ(component(a, 0), 1.5);
+  EXPECT_EQ(component(a, 1), -2.0);
+  EXPECT_EQ(component(a, 2), 7.25);
+}
+
 TEST(RigidBody, FreeRotationConservesEnergyAndMomentum)
 {
   // an asymmetric top spinning about an axis near the intermediate one

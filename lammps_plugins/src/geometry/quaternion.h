@@ -20,6 +20,8 @@ inline Vec3 cross(const Vec3 &a, const Vec3 &b)
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline double norm(const Vec3 &a) { return std::sqrt(dot(a, a)); }
+// The component along lab axis 0 (x), 1 (y) or 2 (z), as LAMMPS indexes x[i][axis].
+inline double component(const Vec3 &a, int axis) { return axis == 0 ? a.x : (axis == 1 ? a.y : a.z); }
 
 struct Quat {
   double w = 1.0, x = 0.0, y = 0.0, z = 0.0;
