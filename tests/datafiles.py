@@ -22,6 +22,7 @@ SAMPLE_3D_SCENES = [WORKFLOWS / "sample_3d" / f"alumina_{a}deg{s}.toml" for a in
 # the reference's erosion-rate scenes: four angles, and 30 deg without thermal softening
 OVERLAPPING_3D_SCENES = [WORKFLOWS / "overlapping_3d" / f"alumina_{a}deg.toml" for a in (15, 30, 45, 60)]
 OVERLAPPING_3D_NO_THERMAL = WORKFLOWS / "overlapping_3d" / "alumina_30deg_no_thermal.toml"
+OVERLAPPING_TINY = WORKFLOWS / "overlapping_3d" / "tiny.toml"  # four particles, two groups, at 25 um
 
 SCENES = Path(__file__).resolve().parent / "scenes"
 SQUARE_60UM = SCENES / "square_60um.toml"      # 8 s impact, for faults and reproducibility

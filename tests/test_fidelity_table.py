@@ -24,7 +24,8 @@ def _row(point, depth, lip, mechanism, tumbling, cpu, meas):
 MEAS = {1: (100.0, 50.0, "pile-up"), 6: (200.0, 200.0, "pile-up"), 8: (80.0, None, "chip separation")}
 # depth errors +10 %, -25 %, +50 % -> MAPE 28.33 %; lip -20 %, -50 % -> 35 %; 3 of 3 mechanisms;
 # senses: none (right), backward (wrong: pile-up at oblique incidence is forward), backward (right)
-SPH = {"settings": {"fidelity": "sph", "dimension": 2, "spacing_um": 40.0, "rate_model": "cowper_symonds"},
+SPH = {"settings": {"fidelity": "sph", "dimension": 2, "spacing_um": 40.0, "rate_model": "cowper_symonds",
+                    "contact_surface": "exact"},
        "rows": [_row(1, 110.0, 40.0, "pile-up", "none", 50.0, MEAS[1]),
                 _row(6, 150.0, 100.0, "pile-up", "backward", 100.0, MEAS[6]),
                 _row(8, 120.0, 30.0, "chip separation", "backward", 300.0, MEAS[8])]}
@@ -65,12 +66,18 @@ def test_expected_sense_follows_the_measured_mechanism():
 def test_labels_name_the_rung():
     assert rung_label(RP["settings"]) == "rigid-plastic 2D"
     assert rung_label(SPH["settings"]) == "SPH 2D, 40 um"
-    assert rung_label({"dimension": 3, "slice_layers": 4, "spacing_um": 60.0, "rate_model": "johnson_cook"}) == \
-        "SPH 3D slice (4 layers), 60 um, johnson_cook rate"
-    assert rung_label({"dimension": 2, "spacing_um": 20.0, "artificial_stress": 0.3}) == \
+    exact = {"contact_surface": "exact"}
+    assert rung_label({"dimension": 3, "slice_layers": 4, "spacing_um": 60.0, "rate_model": "johnson_cook",
+                       **exact}) == "SPH 3D slice (4 layers), 60 um, johnson_cook rate"
+    assert rung_label({"dimension": 2, "spacing_um": 20.0, "artificial_stress": 0.3, **exact}) == \
         "SPH 2D, 20 um, artificial stress 0.3"
-    assert rung_label({"dimension": 3, "out_of_plane": "free", "slice_layers": None, "spacing_um": 120.0}) == \
-        "SPH full 3D, 120 um"
+    assert rung_label({"dimension": 3, "out_of_plane": "free", "slice_layers": None, "spacing_um": 120.0,
+                       **exact}) == "SPH full 3D, 120 um"
+    # the face-plane contact is named: a report that does not record the surface predates the
+    # setting, when it was the only contact
+    assert rung_label({"dimension": 2, "spacing_um": 40.0, "contact_surface": "planes"}) == \
+        "SPH 2D, 40 um, plane contact"
+    assert rung_label({"fidelity": "sph", "dimension": 2, "spacing_um": 40.0}) == "SPH 2D, 40 um, plane contact"
 
 
 def _fidelity_table(tmp_path, cases, reports):

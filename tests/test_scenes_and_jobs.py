@@ -110,6 +110,48 @@ def test_every_rhomboid_template_puts_the_kernel_on_the_pair_style(template, ker
     assert " kernel ${KERNEL} " in pair_style
 
 
+SAMPLE_SCENES = {"isolated_3d.lmp.j2": SAMPLE_3D, "sequence_3d.lmp.j2": datafiles.OVERLAPPING_TINY.read_text()}
+
+
+@pytest.mark.parametrize("template", ["rhomboid_2d.lmp.j2", "rhomboid_slice_3d.lmp.j2", "sequence_2d.lmp.j2",
+                                      "isolated_3d.lmp.j2", "sequence_3d.lmp.j2"])
+@pytest.mark.parametrize("surface", [None, "exact", "planes"])
+def test_every_erodent_template_puts_the_contact_surface_on_fix_erodent(template, surface):
+    """contact.surface reaches fix erodent's surface keyword in every template; no surface in
+    the scene renders exact, the fix's own default."""
+    from erosim.inputs.render import render
+    from erosim.workflow.sample_impacts import member_specs, overlapping_spec
+
+    extra = "" if surface is None else f"[contact]\nsurface = '{surface}'\n"
+    if template in SAMPLE_SCENES:
+        scene = parse_scene(SAMPLE_SCENES[template] + extra, "s.toml")
+        # a 40 um cube for every particle of the scene: generating the alumina sample takes seconds
+        cube = {"vertices_um": [[x, y, z] for z in (0, 40) for x, y in ((0, 0), (40, 0), (40, 40), (0, 40))],
+                "faces": [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]}
+        sample = {"particles": [{"id": k, "pieces": [cube], "orientation_quaternion": [1.0, 0.0, 0.0, 0.0]}
+                                for k in range(scene.sample.n_particles)]}
+        spec = member_specs(scene, sample)[0] if template == "isolated_3d.lmp.j2" else overlapping_spec(scene, sample)
+        values = spec.template_values()
+    elif template == "sequence_2d.lmp.j2":
+        values = parse_scene(datafiles.TINY_SEQUENCE.read_text() + extra, "s.toml").sequence_spec().template_values()
+    else:
+        impact = parse_scene(datafiles.SQUARE_60UM.read_text() + extra, "s.toml").impact()
+        impact = impact.model_copy(update={"dimension": 3 if "slice" in template else 2})
+        assert impact.template_name() == template
+        values = impact.template_values()
+    script = render(template, values)
+    assert f"variable SURFACE index {surface or 'exact'}\n" in script
+    fix_at = script.index("fix ero all erodent ")
+    fix_command = script[fix_at:script.index("\nfix_modify ero", fix_at)]
+    assert " surface ${SURFACE} " in fix_command
+
+
+def test_a_contact_surface_other_than_exact_or_planes_is_refused_by_name():
+    with pytest.raises(SceneError) as info:
+        parse_scene(MINIMAL + "[contact]\nsurface = 'round'\n", "s.toml")
+    assert "contact.surface: Input should be 'exact' or 'planes'" in str(info.value)
+
+
 def test_bad_scene_files(tmp_path):
     for content, expected in ((b"", "empty"), (b"\xff\xfe[scene]", "not UTF-8"), (b"x" * 1_000_001, "larger than")):
         path = tmp_path / "s.toml"

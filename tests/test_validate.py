@@ -129,6 +129,43 @@ def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monke
     assert not (tmp_path / "bad.json").exists()
 
 
+def _record_contact_surface(run_dir, case, rung, *args):
+    """Stands in for a run: writes the contact surface the row's input would carry."""
+    from erosim.cli.validate import _spec
+
+    (Path(run_dir) / "surface.txt").write_text(_spec(case, rung).template_values()["SURFACE"])
+    return _run_or_fail(run_dir, case)
+
+
+def test_the_contact_surface_reaches_every_row_is_recorded_and_keeps_reports_apart(tmp_path, monkeypatch, capsys):
+    """--contact-surface planes reruns the rule of the earlier reports: the rendered input
+    carries it and the report records it. A report that does not record it (every report made
+    before the setting existed) reads as planes, so resuming it with the default exact is refused
+    naming the setting, and with planes it is kept."""
+    import erosim.cli.validate as validate
+
+    monkeypatch.setattr(validate, "_run_case", _record_contact_surface)
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV)
+    out = tmp_path / "report.json"
+    assert cli(["validate", "rhomboid", str(cases), "--contact-surface", "planes", "-o", str(out),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    rep = json.loads(out.read_text())
+    assert (Path(rep["rows"][0]["run_dir"]) / "surface.txt").read_text() == "planes"
+    assert rep["settings"]["contact_surface"] == "planes"
+    del rep["settings"]["contact_surface"]
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps(rep))
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(old), "-o", str(tmp_path / "exact.json"),
+                "--out", str(tmp_path / "runs")]) != 0
+    assert "setting 'contact_surface' is 'planes' there but 'exact' here" in capsys.readouterr().err
+    assert not (tmp_path / "exact.json").exists()
+    kept = tmp_path / "kept.json"
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(old), "--contact-surface", "planes",
+                "-o", str(kept), "--out", str(tmp_path / "runs")]) == 0
+    assert json.loads(kept.read_text())["rows"][0]["depth_um"] == rep["rows"][0]["depth_um"]
+
+
 def _run_point(run_dir, case, *args):
     """Stands in for a run: a row for the case's own point, and a mark that this point ran."""
     (Path(run_dir) / "ran.txt").write_text("yes")

@@ -37,6 +37,7 @@ def rung_label(settings: dict) -> str:
     text = where + (f", {spacing:g} um" if spacing is not None else "")
     eps = settings.get("artificial_stress") or 0.0
     text += f", artificial stress {eps:g}" if eps > 0 else ""
+    text += ", plane contact" if model_setting(settings, "contact_surface") == "planes" else ""
     return text + (f", {rate} rate" if rate not in (None, "cowper_symonds", "reference") else "")
 
 

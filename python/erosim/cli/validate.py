@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
+from ..spec.target_physics import DEFAULT_CONTACT_SURFACE
 from ..workflow import single_impact
 from ..workflow.rundir import new_run_dir, versions, write_json_atomic
 
@@ -39,6 +40,10 @@ def add_parser(sub):
     p.add_argument("--artificial-stress", type=float, default=0.0, metavar="EPS",
                    help="Gray-Monaghan-Swift artificial stress epsilon of the target, [0, 1]; 0: off (default). "
                         "Fine 2D spacings need it (docs/convergence_spacing.md: 0.3 from 20 um down)")
+    p.add_argument("--contact-surface", choices=["exact", "planes"], default=DEFAULT_CONTACT_SURFACE,
+                   help="how fix erodent measures a target particle's distance outside the erodent: exact "
+                        "(default; to its faces, edges and corners) or planes (its largest face-plane distance, "
+                        "the rule of every report made before this setting was recorded; docs/fix_erodent.md)")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     p.add_argument("--workers", type=int, default=2, help="runs at a time")
     p.add_argument("--out", default="runs")
@@ -131,18 +136,21 @@ class SphRung:
     out_of_plane: str = "periodic"        # 3D: periodic slice, or the whole thickness ("free")
     rate_model: str = "reference"
     artificial_stress: float = 0.0
+    contact_surface: str = DEFAULT_CONTACT_SURFACE
 
     @classmethod
     def from_args(cls, args) -> "SphRung":
         return cls(args.spacing_um, args.dimension, args.slice_layers, getattr(args, "out_of_plane", "periodic"),
-                   args.rate_model, getattr(args, "artificial_stress", 0.0))
+                   args.rate_model, getattr(args, "artificial_stress", 0.0),
+                   getattr(args, "contact_surface", DEFAULT_CONTACT_SURFACE))
 
     def settings(self) -> dict:
         """The report's settings of the model (None where they do not apply)."""
         return {"spacing_um": self.spacing_um, "dimension": self.dimension,
                 "slice_layers": self.slice_layers if self.dimension == 3 and self.out_of_plane == "periodic" else None,
                 "out_of_plane": self.out_of_plane if self.dimension == 3 else None,
-                "rate_model": self.rate_model, "artificial_stress": self.artificial_stress}
+                "rate_model": self.rate_model, "artificial_stress": self.artificial_stress,
+                "contact_surface": self.contact_surface}
 
 
 def _spec(case: dict, rung: SphRung) -> RhomboidImpact:
@@ -161,7 +169,8 @@ def _spec(case: dict, rung: SphRung) -> RhomboidImpact:
                           alpha_deg=case["alpha_deg"], theta_deg=case["theta_deg"],
                           erodent_density=rigid_material(case["erodent"]).density, target_material=case["target"],
                           spacing_m=1e-6 * rung.spacing_um, dimension=rung.dimension, slice_layers=rung.slice_layers,
-                          out_of_plane=rung.out_of_plane, artificial_stress=rung.artificial_stress)
+                          out_of_plane=rung.out_of_plane, artificial_stress=rung.artificial_stress,
+                          contact_surface=rung.contact_surface)
 
 
 def _run_case(run_dir: str, case: dict, rung: SphRung, nprocs: int, continued: bool = False) -> dict:

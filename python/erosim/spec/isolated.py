@@ -189,7 +189,7 @@ class IsolatedImpact(TargetPhysics):
         vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
                 "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
-                "MU": self.friction,
+                "MU": self.friction, "SURFACE": self.contact_surface,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
                 "REST": self.rest_fraction, "TREST": self.rest_time_s(),
                 "NDUMP": self.dump_every, "CFL": self.cfl, "ETOL": self.energy_tolerance}

@@ -292,6 +292,7 @@ class OverlappingImpacts(TargetPhysics):
         vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
                 "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.top_m(), "MU": self.friction,
+                "SURFACE": self.contact_surface,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "NDUMP": self.dump_every,
                 "CFL": self.cfl, "ETOL": self.energy_tolerance, "NGROUPS": self.n_groups, "GSIZE": self.group_size,
                 "NPART": self.n_particles, "TGROUP": self.group_time(), "LEAVE": self.gap_m(), "RESUME": int(resume),

@@ -164,7 +164,7 @@ class RhomboidImpact(TargetPhysics):
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
             "DX": self.spacing_m, "LX": self.target_size()[0], "LY": self.target_size()[1],
             "A": self.angularity_deg, "H": self.long_diagonal_m, "V": self.speed_mps,
-            "ALPHA": self.alpha_deg, "THETA": self.theta_deg, "MU": self.friction,
+            "ALPHA": self.alpha_deg, "THETA": self.theta_deg, "MU": self.friction, "SURFACE": self.contact_surface,
             "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
             "REST": self.rest_fraction, "TREST": self.rest_time_s(), "NDUMP": self.dump_every, "CFL": self.cfl,
             "RHO_E": self.erodent_density,

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..inputs.textfile import read_user_text
 from .rhomboid import RhomboidImpact
-from .target_physics import DEFAULT_KERNEL, Kernel
+from .target_physics import DEFAULT_CONTACT_SURFACE, DEFAULT_KERNEL, ContactSurface, Kernel
 
 NAME = r"^[A-Za-z0-9_.-]{1,64}$"
 Length_um = Annotated[float, Field(gt=0.0, le=1.0e5)]
@@ -71,6 +71,10 @@ class Erodent(_Section):
 
 class Contact(_Section):
     friction: float = Field(0.1, ge=0.0, le=2.0)
+    surface: ContactSurface = Field(DEFAULT_CONTACT_SURFACE,
+                                    description="exact: a target particle's Euclidean distance to the erodent's "
+                                                "faces, edges and corners; planes: its largest face-plane distance "
+                                                "(cheaper; farther beyond sharp edges; docs/fix_erodent.md)")
 
 
 class Sequence(_Section):
@@ -164,7 +168,7 @@ class Scene(_Section):
             materials_file=None if t.materials_file is None else str(Path(t.materials_file).resolve()),
             target_width_m=None if t.width_um is None else 1e-6 * t.width_um,
             target_depth_m=None if t.depth_um is None else 1e-6 * t.depth_um, boundary=t.boundary or "held",
-            friction=self.contact.friction, rate_model=p.rate_model,
+            friction=self.contact.friction, contact_surface=self.contact.surface, rate_model=p.rate_model,
             thermal_softening=p.thermal_softening, damage=p.damage, viscosity_alpha=p.viscosity_alpha,
             viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, kernel=p.kernel,
             cfl=self.run.cfl,
