@@ -300,3 +300,30 @@ def test_a_resume_without_a_usable_initial_energy_is_refused_naming_the_file(tmp
             checkpoint.initial_total_energy(tmp_path)
     (tmp_path / "energy.txt").write_text(header + "0 0 37.001371875\n")
     assert checkpoint.initial_total_energy(tmp_path) == 37.001371875
+
+
+def test_validate_resume_analyses_a_finished_row_whose_template_changed_and_reruns_an_unprepared_one(tmp_path):
+    """What --resume does with the run directory of a row an earlier report left unfinished:
+    - the run finished and only its analysis was lost (the validation was stopped, or a template
+      was edited while it ran): it is analysed as it is, although the template now renders
+      another in.lammps, since nothing more runs;
+    - its preparation stopped before in.lammps was written (a template failed to render): it
+      runs afresh, rather than --resume failing on the missing file."""
+    from erosim.cli.validate import continuable_run_dir
+
+    spec = _spec()
+    finished = tmp_path / "finished"
+    finished.mkdir()
+    single_impact.prepare(spec, finished)
+    script = finished / "in.lammps"
+    script.write_text(script.read_text().replace("thermo 500", "thermo 250"))
+    assert "renders another in.lammps now" in single_impact.continuation_refused(finished, spec, versions())
+    assert continuable_run_dir({"run_dir": str(finished)}, spec) is None          # not finished: refused
+    single_impact.finished_marker(finished).write_text(json.dumps({"wall_seconds": 1.0}))
+    assert continuable_run_dir({"run_dir": str(finished)}, spec) == finished      # finished: analysed
+    unprepared = tmp_path / "unprepared"
+    unprepared.mkdir()
+    single_impact.prepare(spec, unprepared)
+    (unprepared / "in.lammps").unlink()
+    assert "no in.lammps" in single_impact.continuation_refused(unprepared, spec, versions())
+    assert continuable_run_dir({"run_dir": str(unprepared)}, spec) is None

@@ -203,11 +203,15 @@ def continuable_run_dir(row: dict | None, spec: RhomboidImpact) -> Path | None:
         same_scene = single_impact.load_spec(run_dir) == spec
     except (OSError, ValueError):
         return None
-    if not same_scene or single_impact.continuation_refused(run_dir, spec, versions()) is not None:
+    if not same_scene:
         return None
-    if single_impact.lammps_finished(run_dir) is not None or checkpoint.latest_checkpoint(run_dir) is not None:
+    # finished: only its analysis is missing, so nothing more runs and its input need not be what
+    # the template renders now
+    if single_impact.lammps_finished(run_dir) is not None:
         return run_dir
-    return None
+    if single_impact.continuation_refused(run_dir, spec, versions()) is not None:
+        return None
+    return run_dir if checkpoint.latest_checkpoint(run_dir) is not None else None
 
 
 def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0: float) -> dict:

@@ -121,8 +121,11 @@ def continuation_refused(run_dir: Path, spec: RhomboidImpact, current: dict) -> 
     change = checkpoint.version_change(run_dir, current)
     if change is not None:
         return change
+    script = Path(run_dir) / "in.lammps"
+    if not script.is_file():
+        return "it has no in.lammps (the run was never prepared to its end)"
     steps = checkpoint.checkpoint_steps(run_dir)
-    if render(spec.template_name(), spec.template_values(steps)) != (Path(run_dir) / "in.lammps").read_text():
+    if render(spec.template_name(), spec.template_values(steps)) != script.read_text():
         return f"{spec.template_name()} renders another in.lammps now than when the run started"
     return None
 
