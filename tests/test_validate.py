@@ -166,6 +166,28 @@ def test_the_contact_surface_reaches_every_row_is_recorded_and_keeps_reports_apa
     assert json.loads(kept.read_text())["rows"][0]["depth_um"] == rep["rows"][0]["depth_um"]
 
 
+def _record_prepared_rows(run_dir, case, *args):
+    """Stands in for a run: writes which rows' inputs exist as this row starts."""
+    prepared = sorted(p.parent.name for p in Path(run_dir).parent.glob("point-*/in.lammps"))
+    (Path(run_dir) / "prepared.txt").write_text(" ".join(prepared))
+    return _run_point(run_dir, case)
+
+
+def test_every_row_is_prepared_before_the_first_runs(tmp_path, monkeypatch):
+    """The rows' inputs are rendered when the validation starts, so a template edited while a
+    long validation runs changes none of its rows (a row rendered later would mix versions)."""
+    import erosim.cli.validate as validate
+
+    monkeypatch.setattr(validate, "_run_case", _record_prepared_rows)
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n")
+    out = tmp_path / "r.json"
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(out), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 0
+    for row in json.loads(out.read_text())["rows"]:
+        assert (Path(row["run_dir"]) / "prepared.txt").read_text() == "point-001 point-002"
+
+
 def _run_point(run_dir, case, *args):
     """Stands in for a run: a row for the case's own point, and a mark that this point ran."""
     (Path(run_dir) / "ran.txt").write_text("yes")

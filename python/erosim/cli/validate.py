@@ -174,13 +174,12 @@ def _spec(case: dict, rung: SphRung) -> RhomboidImpact:
 
 
 def _run_case(run_dir: str, case: dict, rung: SphRung, nprocs: int, continued: bool = False) -> dict:
-    """Run one row into run_dir and analyse it; continued: run_dir holds this row's unfinished
-    run (continuable_run_dir), which goes on from its newest checkpoint, or is only analysed
-    where its LAMMPS run had finished."""
+    """Run one row in run_dir, prepared by main(), and analyse it; continued: run_dir holds this
+    row's unfinished run (continuable_run_dir), which goes on from its newest checkpoint, or is
+    only analysed where its LAMMPS run had finished."""
     run_dir = Path(run_dir)
     t0 = time.process_time()
     if not continued:
-        single_impact.prepare(_spec(case, rung), run_dir)
         wall = single_impact.run(run_dir, nprocs=nprocs, progress=False)
     elif single_impact.lammps_finished(run_dir) is None:
         wall, how = single_impact.resume(run_dir, nprocs=nprocs, progress=False)
@@ -309,9 +308,12 @@ def main(args) -> int:
                 print(f"point {point}: continuing {found}", flush=True)
         fresh = [c for c in todo if int(c["point"]) not in continued]
         root = new_run_dir(args.out, "validate-rhomboid") if fresh else None
+        # every fresh row's input is rendered now, before the first row runs: a template edited
+        # during a long validation then changes no row of it
         for case in fresh:
             d = root / f"point-{int(case['point']):03d}"
             d.mkdir()
+            single_impact.prepare(_spec(case, rung), d)
             dirs[int(case["point"])] = d
         # a report before any row has finished: killed even then, it names each row's run
         # directory, from which --resume REPORT goes on
