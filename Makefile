@@ -106,12 +106,16 @@ fidelity-rows: install
 # (docs/convergence_spacing.md); about 4-5 CPU hours at 20 um, 8 times that at 10 um.  RESUME=
 # an earlier report of the rung: its finished rows are kept, a row killed mid-run goes on from
 # its checkpoint (FINE_SPACING=40 gives the 40 um rung with the same artificial stress)
+# SURFACE=planes: the face-plane contact of the records made before the exact one (named _as,
+# the exact ones _exact); POINTS= a comma list of rows
 FINE_SPACING ?= 20
 RESUME ?=
+SURFACE ?= exact
+FINE_REPORT = docs/validation_rhomboid_2d_$(FINE_SPACING)um_$(if $(filter planes,$(SURFACE)),as,exact).json
 fidelity-rows-fine: install
 	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FINE_SPACING) \
-	  --artificial-stress 0.3 --workers $(JOBS) --out runs/validation $(if $(RESUME),--resume $(RESUME)) \
-	  -o docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json
+	  --artificial-stress 0.3 --contact-surface $(SURFACE) --workers $(JOBS) --out runs/validation \
+	  $(if $(RESUME),--resume $(RESUME)) $(if $(POINTS),--points $(POINTS)) -o $(FINE_REPORT)
 
 # the full 3D rung: the whole prism (free end faces) at FULL3D_SPACING, two ranks a row; at 120 um
 # 5-34 CPU min a row (85 000-710 000 particles), about 16 times that at 60 um; POINTS= a comma list of rows, RESUME=
@@ -132,8 +136,9 @@ FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_
   docs/validation_rhomboid_full3d_$(FULL3D_SPACING)um.json docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json \
   docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_full3d_60um.json \
   docs/validation_rhomboid_2d_40um.json \
-  docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_$(FINE_SPACING)um_as.json \
-  docs/validation_rhomboid_2d_10um_as.json
+  docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_20um_as.json \
+  docs/validation_rhomboid_2d_10um_as.json docs/validation_rhomboid_2d_40um_exact.json \
+  docs/validation_rhomboid_2d_20um_exact.json
 fidelity-table: install
 	$(VENV)/bin/erosim report fidelity $(FIDELITY_REPORTS) -o docs/fidelity_table.md
 
