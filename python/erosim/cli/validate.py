@@ -9,12 +9,13 @@ import json
 import math
 import sys
 import time
+import typing
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
-from ..spec.target_physics import DEFAULT_CONTACT_SURFACE
+from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
 from ..workflow import single_impact
 from ..workflow.rundir import new_run_dir, versions, write_json_atomic
 
@@ -40,7 +41,7 @@ def add_parser(sub):
     p.add_argument("--artificial-stress", type=float, default=0.0, metavar="EPS",
                    help="Gray-Monaghan-Swift artificial stress epsilon of the target, [0, 1]; 0: off (default). "
                         "Fine 2D spacings need it (docs/convergence_spacing.md: 0.3 from 20 um down)")
-    p.add_argument("--contact-surface", choices=["exact", "planes"], default=DEFAULT_CONTACT_SURFACE,
+    p.add_argument("--contact-surface", choices=typing.get_args(ContactSurface), default=DEFAULT_CONTACT_SURFACE,
                    help="how fix erodent measures a target particle's distance outside the erodent: exact "
                         "(default; to its faces, edges and corners) or planes (its largest face-plane distance, "
                         "the rule of every report made before this setting was recorded; docs/fix_erodent.md)")
