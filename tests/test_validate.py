@@ -95,13 +95,16 @@ def test_a_failed_row_is_recorded_and_the_others_are_kept(tmp_path, monkeypatch,
     assert "point 2 failed (lmp exited with status 1)" in capsys.readouterr().err
 
 
-def _record_artificial_stress(run_dir, case, rung, nprocs, continued=False):
-    """Stands in for a run (in the worker process): writes the epsilon the run's input would get."""
+def _record_template_values(run_dir, case, rung, *args):
+    """Stands in for a run (in the worker process): writes the values the row's input is rendered with."""
     from erosim.cli.validate import _spec
 
-    eps_in = _spec(case, rung).template_values()["AS_EPS"]
-    (Path(run_dir) / "as_eps.txt").write_text(repr(eps_in))
+    (Path(run_dir) / "template_values.json").write_text(json.dumps(_spec(case, rung).template_values()))
     return _run_or_fail(run_dir, case)
+
+
+def _rendered_value(row: dict, name: str):
+    return json.loads((Path(row["run_dir"]) / "template_values.json").read_text())[name]
 
 
 def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monkeypatch, capsys):
@@ -110,14 +113,14 @@ def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monke
     [0, 1] is refused naming the option before anything runs."""
     import erosim.cli.validate as validate
 
-    monkeypatch.setattr(validate, "_run_case", _record_artificial_stress)
+    monkeypatch.setattr(validate, "_run_case", _record_template_values)
     cases = tmp_path / "cases.csv"
     cases.write_text(CSV)
     out = tmp_path / "report.json"
     assert cli(["validate", "rhomboid", str(cases), "--artificial-stress", "0.3", "-o", str(out),
                 "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
     rep = json.loads(out.read_text())
-    assert (Path(rep["rows"][0]["run_dir"]) / "as_eps.txt").read_text() == "0.3"
+    assert _rendered_value(rep["rows"][0], "AS_EPS") == 0.3
     assert json.loads(out.read_text())["settings"]["artificial_stress"] == 0.3
     assert cli(["validate", "rhomboid", str(cases), "--artificial-stress", "1.5", "-o", str(tmp_path / "bad.json"),
                 "--out", str(tmp_path / "runs"), "--workers", "1"]) != 0
@@ -129,14 +132,6 @@ def test_the_artificial_stress_reaches_every_row_and_is_recorded(tmp_path, monke
     assert not (tmp_path / "bad.json").exists()
 
 
-def _record_contact_surface(run_dir, case, rung, *args):
-    """Stands in for a run: writes the contact surface the row's input would carry."""
-    from erosim.cli.validate import _spec
-
-    (Path(run_dir) / "surface.txt").write_text(_spec(case, rung).template_values()["SURFACE"])
-    return _run_or_fail(run_dir, case)
-
-
 def test_the_contact_surface_reaches_every_row_is_recorded_and_keeps_reports_apart(tmp_path, monkeypatch, capsys):
     """--contact-surface planes reruns the rule of the earlier reports: the rendered input
     carries it and the report records it. A report that does not record it (every report made
@@ -144,14 +139,14 @@ def test_the_contact_surface_reaches_every_row_is_recorded_and_keeps_reports_apa
     naming the setting, and with planes it is kept."""
     import erosim.cli.validate as validate
 
-    monkeypatch.setattr(validate, "_run_case", _record_contact_surface)
+    monkeypatch.setattr(validate, "_run_case", _record_template_values)
     cases = tmp_path / "cases.csv"
     cases.write_text(CSV)
     out = tmp_path / "report.json"
     assert cli(["validate", "rhomboid", str(cases), "--contact-surface", "planes", "-o", str(out),
                 "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
     rep = json.loads(out.read_text())
-    assert (Path(rep["rows"][0]["run_dir"]) / "surface.txt").read_text() == "planes"
+    assert _rendered_value(rep["rows"][0], "SURFACE") == "planes"
     assert rep["settings"]["contact_surface"] == "planes"
     del rep["settings"]["contact_surface"]
     old = tmp_path / "old.json"
