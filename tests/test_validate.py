@@ -189,6 +189,29 @@ def _run_point(run_dir, case, *args):
     return {**_run_or_fail(run_dir, {"point": 1}), "point": int(case["point"]), "depth_um": 200.0}
 
 
+def _run_point_noting_the_order(run_dir, case, *args):
+    """Stands in for a run: appends its point to started.txt beside the row directories."""
+    with open(Path(run_dir).parent / "started.txt", "a") as log:
+        log.write(f"{int(case['point'])} ")
+    return _run_point(run_dir, case)
+
+
+def test_points_start_in_the_order_given(tmp_path, monkeypatch):
+    """--points 3,1,2 with one worker starts row 3, then 1, then 2 (a user puts the longest row
+    first); the report keeps the file's order 1, 2, 3."""
+    import erosim.cli.validate as validate
+
+    monkeypatch.setattr(validate, "_run_case", _run_point_noting_the_order)
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV + "2,45,46,0,90,212,83,pile-up,x\n3,45,29,0,90,205,65,pile-up,x\n")
+    out = tmp_path / "r.json"
+    assert cli(["validate", "rhomboid", str(cases), "--points", "3,1,3,2", "-o", str(out),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    rows = json.loads(out.read_text())["rows"]
+    assert [r["point"] for r in rows] == [1, 2, 3]
+    assert (Path(rows[0]["run_dir"]).parent / "started.txt").read_text().split() == ["3", "1", "2"]
+
+
 def _report_with_row_2_failed(tmp_path, monkeypatch):
     """A two-row case file and the report of a validation whose row 1 ran (120 um) and row 2
     failed; returns both paths."""

@@ -60,7 +60,9 @@ def add_parser(sub):
                    help="run these points (comma-separated, e.g. 6,7,8), also where --resume has them; the other "
                         "rows are kept from --resume as they are there (complete, failed or still running, with "
                         "their run directories), else reported as not run; 'none' runs no row "
-                        "(with --reanalyze: analyse the kept rows again, run nothing)")
+                        "(with --reanalyze: analyse the kept rows again, run nothing); the rows start in the order "
+                        "given, so with fewer --workers than rows name the longest first (the report keeps the "
+                        "file's order)")
     p.add_argument("--reanalyze", action="store_true",
                    help="with --resume: analyse the kept rows again from their run directories (where these "
                         "still exist) with this version's analysis, keeping their runs' CPU time")
@@ -275,8 +277,11 @@ def main(args) -> int:
         kept = {point: reanalysed_row(row, next(c for c in cases if int(c["point"]) == point))
                 for point, row in kept.items()}
     selected = parse_points(args.points, cases) if getattr(args, "points", None) else None
-    # --points names the rows to run (a kept row among them runs again); without it, every row not kept
-    todo = [c for c in cases if (int(c["point"]) in selected if selected is not None else int(c["point"]) not in kept)]
+    # --points names the rows to run, in the order they start (a kept row among them runs again);
+    # without it, every row not kept, in the file's order
+    by_point = {int(c["point"]): c for c in cases}
+    todo = ([by_point[p] for p in selected] if selected is not None
+            else [c for c in cases if int(c["point"]) not in kept])
     if kept:
         settings["resumed_from"] = str(args.resume)
     rows_run: dict[int, dict] = {}
@@ -405,17 +410,18 @@ def resumed_rows(old: dict, report_path: str | Path, settings: dict, cases: list
     return kept
 
 
-def parse_points(text: str, cases: list[dict]) -> set[int]:
-    """The point numbers of --points, each one a point of the case file; "none" runs no row (with
-    --resume --reanalyze: the kept rows through this version's analysis, nothing run)."""
+def parse_points(text: str, cases: list[dict]) -> list[int]:
+    """The point numbers of --points in the order given (a repeat dropped), each one a point of the
+    case file; "none" runs no row (with --resume --reanalyze: the kept rows through this version's
+    analysis, nothing run)."""
     known = sorted(int(c["point"]) for c in cases)
     if text.strip().lower() == "none":
-        return set()
+        return []
     try:
-        points = {int(w) for w in text.split(",") if w.strip()}
+        points = list(dict.fromkeys(int(w) for w in text.split(",") if w.strip()))
     except ValueError:
         raise ValueError(f"--points {text}: give point numbers separated by commas, e.g. 6,7,8") from None
-    unknown = sorted(points - set(known))
+    unknown = sorted(set(points) - set(known))
     if unknown or not points:
         raise ValueError(f"--points {text}: {', '.join(map(str, unknown)) or 'none given'} not in the case file "
                          f"(its points: {', '.join(map(str, known))})")
