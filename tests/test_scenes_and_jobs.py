@@ -87,45 +87,19 @@ def test_the_kernel_is_refused_where_no_template_renders_it():
         parse_scene(SAMPLE_3D + "[physics]\nkernel = 'cubic'\n", "s.toml")
 
 
-@pytest.mark.parametrize("template", ["rhomboid_2d.lmp.j2", "rhomboid_slice_3d.lmp.j2", "sequence_2d.lmp.j2"])
-@pytest.mark.parametrize("kernel", [None, "wendland", "cubic"])
-def test_every_rhomboid_template_puts_the_kernel_on_the_pair_style(template, kernel):
-    """2D, the thin 3D slice and the sequence: KERNEL is a variable the pair style uses; no
-    kernel in the scene renders wendland, the pair style's own default (the runs as before)."""
-    from erosim.inputs.render import render
-
-    sequence = template.startswith("sequence")
-    scene_file = datafiles.TINY_SEQUENCE if sequence else datafiles.SQUARE_60UM
-    text = scene_file.read_text() + ("" if kernel is None else f"[physics]\nkernel = '{kernel}'\n")
-    scene = parse_scene(text, str(scene_file))
-    if sequence:
-        values = scene.sequence_spec().template_values()
-    else:
-        impact = scene.impact().model_copy(update={"dimension": 3 if "slice" in template else 2})
-        assert impact.template_name() == template
-        values = impact.template_values()
-    script = render(template, values)
-    assert f"variable KERNEL index {kernel or 'wendland'}\n" in script
-    (pair_style,) = [line for line in script.splitlines() if line.startswith("pair_style sph/solid")]
-    assert " kernel ${KERNEL} " in pair_style
-
-
 SAMPLE_SCENES = {"isolated_3d.lmp.j2": SAMPLE_3D, "sequence_3d.lmp.j2": datafiles.OVERLAPPING_TINY.read_text()}
+RHOMBOID_TEMPLATES = ["rhomboid_2d.lmp.j2", "rhomboid_slice_3d.lmp.j2", "sequence_2d.lmp.j2"]
 
 
-@pytest.mark.parametrize("template", ["rhomboid_2d.lmp.j2", "rhomboid_slice_3d.lmp.j2", "sequence_2d.lmp.j2",
-                                      "isolated_3d.lmp.j2", "sequence_3d.lmp.j2"])
-@pytest.mark.parametrize("surface", [None, "exact", "planes"])
-def test_every_erodent_template_puts_the_contact_surface_on_fix_erodent(template, surface):
-    """contact.surface reaches fix erodent's surface keyword in every template; no surface in
-    the scene renders exact, the fix's own default."""
+def _rendered(template: str, extra: str) -> str:
+    """The script `template` renders for a small scene of its kind with the TOML `extra` added:
+    the 60 um square (2D, or the slice), the tiny sequence, or a sample scene whose particles are
+    all one 40 um cube (generating the alumina sample takes seconds)."""
     from erosim.inputs.render import render
     from erosim.workflow.sample_impacts import member_specs, overlapping_spec
 
-    extra = "" if surface is None else f"[contact]\nsurface = '{surface}'\n"
     if template in SAMPLE_SCENES:
         scene = parse_scene(SAMPLE_SCENES[template] + extra, "s.toml")
-        # a 40 um cube for every particle of the scene: generating the alumina sample takes seconds
         cube = {"vertices_um": [[x, y, z] for z in (0, 40) for x, y in ((0, 0), (40, 0), (40, 40), (0, 40))],
                 "faces": [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]}
         sample = {"particles": [{"id": k, "pieces": [cube], "orientation_quaternion": [1.0, 0.0, 0.0, 0.0]}
@@ -133,13 +107,34 @@ def test_every_erodent_template_puts_the_contact_surface_on_fix_erodent(template
         spec = member_specs(scene, sample)[0] if template == "isolated_3d.lmp.j2" else overlapping_spec(scene, sample)
         values = spec.template_values()
     elif template == "sequence_2d.lmp.j2":
-        values = parse_scene(datafiles.TINY_SEQUENCE.read_text() + extra, "s.toml").sequence_spec().template_values()
+        scene_file = datafiles.TINY_SEQUENCE
+        values = parse_scene(scene_file.read_text() + extra, str(scene_file)).sequence_spec().template_values()
     else:
-        impact = parse_scene(datafiles.SQUARE_60UM.read_text() + extra, "s.toml").impact()
+        scene_file = datafiles.SQUARE_60UM
+        impact = parse_scene(scene_file.read_text() + extra, str(scene_file)).impact()
         impact = impact.model_copy(update={"dimension": 3 if "slice" in template else 2})
         assert impact.template_name() == template
         values = impact.template_values()
-    script = render(template, values)
+    return render(template, values)
+
+
+@pytest.mark.parametrize("template", RHOMBOID_TEMPLATES)
+@pytest.mark.parametrize("kernel", [None, "wendland", "cubic"])
+def test_every_rhomboid_template_puts_the_kernel_on_the_pair_style(template, kernel):
+    """2D, the thin 3D slice and the sequence: KERNEL is a variable the pair style uses; no
+    kernel in the scene renders wendland, the pair style's own default (the runs as before)."""
+    script = _rendered(template, "" if kernel is None else f"[physics]\nkernel = '{kernel}'\n")
+    assert f"variable KERNEL index {kernel or 'wendland'}\n" in script
+    (pair_style,) = [line for line in script.splitlines() if line.startswith("pair_style sph/solid")]
+    assert " kernel ${KERNEL} " in pair_style
+
+
+@pytest.mark.parametrize("template", RHOMBOID_TEMPLATES + sorted(SAMPLE_SCENES))
+@pytest.mark.parametrize("surface", [None, "exact", "planes"])
+def test_every_erodent_template_puts_the_contact_surface_on_fix_erodent(template, surface):
+    """contact.surface reaches fix erodent's surface keyword in every template; no surface in
+    the scene renders exact, the fix's own default."""
+    script = _rendered(template, "" if surface is None else f"[contact]\nsurface = '{surface}'\n")
     assert f"variable SURFACE index {surface or 'exact'}\n" in script
     fix_at = script.index("fix ero all erodent ")
     fix_command = script[fix_at:script.index("\nfix_modify ero", fix_at)]
