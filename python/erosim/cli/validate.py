@@ -271,15 +271,14 @@ def main(args) -> int:
         # the earlier report's unfinished rows, whose run directories may go on from a checkpoint
         unfinished = {int(r["point"]): r for r in old["rows"]
                       if r.get("point") is not None and int(r["point"]) not in kept}
+    by_point = {int(c["point"]): c for c in cases}
     if getattr(args, "reanalyze", False):
         if not kept:
             raise ValueError("--reanalyze: needs --resume REPORT with completed rows")
-        kept = {point: reanalysed_row(row, next(c for c in cases if int(c["point"]) == point))
-                for point, row in kept.items()}
+        kept = {point: reanalysed_row(row, by_point[point]) for point, row in kept.items()}
     selected = parse_points(args.points, cases) if getattr(args, "points", None) else None
     # --points names the rows to run, in the order they start (a kept row among them runs again);
     # without it, every row not kept, in the file's order
-    by_point = {int(c["point"]): c for c in cases}
     todo = ([by_point[p] for p in selected] if selected is not None
             else [c for c in cases if int(c["point"]) not in kept])
     if kept:
