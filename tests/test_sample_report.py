@@ -3,6 +3,8 @@ ensemble directory whose figures can be counted by hand."""
 
 import json
 
+import pytest
+
 from erosim.cli import main as cli
 
 SCENE = {"scene": {"name": "tiny_sample"}, "target": {"spacing_um": 10.0},
@@ -102,3 +104,24 @@ def test_records_of_two_shares_of_one_sample_join_and_another_sample_is_refused(
     (tmp_path / "other.json").write_text(json.dumps(other))
     assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(tmp_path / "other.json")]) == 2
     assert "seed = 8, this sample's is 7" in capsys.readouterr().err
+
+
+def test_the_record_says_how_well_its_means_are_known(tmp_path, capsys):
+    """Three members with equal craters (500 um^3): no standard error, three samples of three
+    agree exactly, and one member a sample would do.  Depths 2 and 4 (volumes 200 and 400):
+    standard error 1 / 3 of the mean, 33.3 %."""
+    d = _ensemble(tmp_path, [5.0, 5.0, 5.0])
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(d), "-o", str(out)]) == 0
+    figures = json.loads(out.with_suffix(".json").read_text())
+    assert figures["crater_volume_um3"]["se_percent"] == 0.0
+    spread = figures["sampling_crater_volume"]
+    assert spread["samples"] == 3 and spread["size"] == 3 and spread["tolerance_percent"] == 6.0
+    assert spread["median_spread_percent"] == 0.0 and spread["fraction_within_tolerance"] == 1.0
+    assert "within 0.0 % of one another half the time, and within 6 % in 100.0 % of draws" in out.read_text()
+    d2 = _ensemble(tmp_path / "two", [2.0, 4.0])
+    assert cli(["report", "sample", str(d2), "-o", str(out)]) == 0
+    figures = json.loads(out.with_suffix(".json").read_text())
+    # sd sqrt(2) * 100 over root 2, of a mean of 300
+    assert figures["crater_volume_um3"]["se_percent"] == pytest.approx(100 / 3)
+    assert "| crater volume (um^3) | 300.0 | 141.4 | 33.3 % |" in out.read_text()

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
+from .sampling import spread_of_sample_means, standard_error_percent
 from ..spec.rhomboid import DATA
 from ..workflow.rundir import write_json_atomic
 from ..workflow.sample_impacts import plot_distributions, statistics
@@ -20,6 +21,9 @@ BLASTING_CONDITIONS = DATA / "blasting_conditions.toml"
 ROWS = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
         ("pile-up volume (um^3)", "pileup_volume_um3"), ("lip height (um)", "lip_um"),
         ("rebound speed (m/s)", "rebound_speed_mps")]
+# The validation issue asks that the reference's independent samples (``samples`` in the data) agree
+# in mean crater volume within this fraction.
+SAMPLE_AGREEMENT = 0.06
 
 
 def reference(path: Path = BLASTING_CONDITIONS) -> dict:
@@ -78,7 +82,14 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
     depths = np.array([s["depth_um"] for s in summaries], dtype=float)
     wall = [s["wall_seconds"] for s in summaries if s.get("wall_seconds") is not None]
     out = statistics(summaries)
+    for _, key in ROWS:
+        if key in out:
+            out[key]["se_percent"] = standard_error_percent([s[key] for s in summaries if s.get(key) is not None])
+    volumes = [s["crater_volume_um3"] for s in summaries if s.get("crater_volume_um3") is not None]
     out.update({
+        "sampling_crater_volume": (spread_of_sample_means(volumes, samples=int(ref.get("samples", 3)),
+                                                          tolerance=SAMPLE_AGREEMENT)
+                                   if len(volumes) > 1 else None),
         "failed_members": failed, "members_not_run": len(plan["members"]) - len(ids) - len(failed),
         **own, "member_ids": ids,
         "joined_from": [Path(p).name for p in (join or [])],
@@ -181,12 +192,14 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
              + "".join(f" --join {name}" for name in f["joined_from"]) + "` from the ensemble "
              f"of scene `{f['scene']}` (seed {f['seed']}): {done} {planned} members done"
              + (f" ({f['members_joined']} of them from the joined records)" if f["members_joined"] else "") + ".", "",
-             "| quantity | mean | sd | median | min | max | n |", "| --- | --- | --- | --- | --- | --- | --- |"]
+             "| quantity | mean | sd | se of mean | median | min | max | n |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, key in ROWS:
         q = f.get(key)
         if q:
-            lines.append(f"| {label} | " + " | ".join(_fmt(q[k]) for k in ("mean", "sd", "median", "min", "max"))
-                         + f" | {q['n']} |")
+            se = "" if q.get("se_percent") is None else f"{q['se_percent']:.1f} %"
+            lines.append(f"| {label} | {_fmt(q['mean'])} | {_fmt(q['sd'])} | {se} | "
+                         + " | ".join(_fmt(q[k]) for k in ("median", "min", "max")) + f" | {q['n']} |")
     fwd, bwd, none = (100 * f[f"fraction_tumbling_{s}"] for s in ("forward", "backward", "none"))
     lines += ["",
               f"- Measured craters were {low:g}-{high:g} um deep: {f['below_measured_range']} of {n} are "
@@ -195,6 +208,17 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
               + (" (reported at 30 deg: about 96 % forward)." if abs(f["alpha_deg"] - 30.0) < 1e-9 else "."),
               f"- Removing material: {100 * f['fraction_removing_material']:.0f} %; at rest in the crater when "
               f"the run ended: {100 * f['fraction_at_rest']:.0f} %."]
+    spread = f["sampling_crater_volume"]
+    if spread:
+        needed = spread["size_for_median_within_tolerance"]
+        lines.append(
+            f"- Sampling: {spread['samples']} independent samples of {spread['size']} members with this spread "
+            f"of craters would have mean crater volumes within {spread['median_spread_percent']:.1f} % of one "
+            f"another half the time, and within {spread['tolerance_percent']:g} % in "
+            f"{100 * spread['fraction_within_tolerance']:.1f} % of draws (bootstrap of the members done, "
+            f"{_fmt(spread['trials'])} draws, seed {spread['seed']})"
+            + (f"; half the time within {spread['tolerance_percent']:g} % asks for about {_fmt(needed)} members a "
+               "sample." if needed else "."))
     if f["wall_seconds_per_member"]:
         w = f["wall_seconds_per_member"]
         lines.append(f"- Cost: {w['mean']:.0f} s wall a member on average ({w['min']:.1f}-{w['max']:.0f} s, "

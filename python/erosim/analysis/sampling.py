@@ -1,0 +1,55 @@
+"""How well the means of a sample of impacts are known: the standard error of a mean, and how far
+apart the means of several independent samples of the same size would fall, by drawing samples
+from the members done (bootstrap).  A wide spread of craters (a few deep ones among many
+scratches) makes a mean uncertain however well each impact is resolved; these figures say how
+many members a sample needs before two samples can be told apart from chance."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TRIALS = 20_000
+CHUNK = 1_000   # trials drawn at once: memory of CHUNK x samples x size indices
+
+
+def standard_error_percent(values) -> float | None:
+    """Standard error of the mean as a percentage of the mean; None below two values or at a zero mean."""
+    v = np.asarray(values, dtype=float)
+    if len(v) < 2 or v.mean() == 0:
+        return None
+    return float(100.0 * v.std(ddof=1) / math.sqrt(len(v)) / abs(v.mean()))
+
+
+def spread_of_sample_means(values, samples: int = 3, size: int | None = None, tolerance: float = 0.06,
+                           trials: int = TRIALS, seed: int = 0) -> dict:
+    """Draw ``samples`` samples of ``size`` members (default: as many as given) with replacement,
+    ``trials`` times, and take the spread of their means, largest over smallest less one.  Returns
+    the median spread, the fraction of trials within ``tolerance`` and the sample size at which the
+    median spread would be ``tolerance`` (the spread falls as one over the root of the size)."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or len(v) < 2:
+        raise ValueError(f"spread_of_sample_means: needs at least two values, got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ValueError("spread_of_sample_means: values must be finite and not negative (volumes, depths)")
+    if samples < 2:
+        raise ValueError(f"spread_of_sample_means: samples = {samples}, must be 2 or more")
+    if not 0 < tolerance < 1:
+        raise ValueError(f"spread_of_sample_means: tolerance = {tolerance}, must be in (0, 1)")
+    size = int(size or len(v))
+    rng = np.random.default_rng(seed)
+    spreads = []
+    for start in range(0, trials, CHUNK):
+        k = min(CHUNK, trials - start)
+        means = v[rng.integers(0, len(v), size=(k, samples, size))].mean(axis=2)
+        low, high = means.min(axis=1), means.max(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            spreads.append(np.where(low > 0, high / low - 1.0, np.where(high > 0, np.inf, 0.0)))
+    spread = np.concatenate(spreads)
+    median = float(np.median(spread))
+    return {"samples": samples, "size": size, "trials": trials, "seed": seed,
+            "median_spread_percent": 100.0 * median, "tolerance_percent": 100.0 * tolerance,
+            "fraction_within_tolerance": float(np.mean(spread <= tolerance)),
+            "size_for_median_within_tolerance": (max(1, math.ceil(size * (median / tolerance) ** 2))
+                                                 if math.isfinite(median) else None)}

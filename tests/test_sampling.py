@@ -1,0 +1,76 @@
+"""`erosim.analysis.sampling`: the uncertainty of a sample's means, on values whose spread is known
+by hand."""
+
+import math
+
+import numpy as np
+import pytest
+
+from erosim.analysis.sampling import spread_of_sample_means, standard_error_percent
+
+# Half zeros, half twos: mean 1, population sd 1.  A mean of 400 such members has a standard
+# error of 1 / sqrt(400) = 0.05.
+HALVES = [0.0, 2.0] * 200
+
+
+def _median_range_of_normals(n: int) -> float:
+    """Median of the range of n standard normal draws (the spread of n means, in standard errors),
+    from the range's distribution P(R <= r) = n * int phi(x) (Phi(x + r) - Phi(x))^(n - 1) dx."""
+    from scipy import integrate, optimize, stats
+
+    def cdf(r):
+        return n * integrate.quad(lambda x: stats.norm.pdf(x) * (stats.norm.cdf(x + r) - stats.norm.cdf(x)) ** (n - 1),
+                                  -np.inf, np.inf)[0]
+    return optimize.brentq(lambda r: cdf(r) - 0.5, 0.1, 10.0)
+
+
+def test_standard_error_is_sd_over_root_n_of_the_mean():
+    # sd with ddof 1 over 400 values of 0 and 2: sqrt(400 / 399)
+    assert standard_error_percent(HALVES) == pytest.approx(100 * math.sqrt(400 / 399) / 20, rel=1e-12)
+    assert standard_error_percent([3.0, 3.0, 3.0]) == 0.0
+    assert standard_error_percent([1.0]) is None and standard_error_percent([0.0, 0.0]) is None
+
+
+def test_three_means_spread_as_the_range_of_three_normals():
+    """Three means of 400 halves each fall apart by the median range of three normals, 1.588
+    standard errors (0.0794), to first order in the standard error (the second-order term is
+    0.05 of it); the 20 000 bootstrap draws fix the median to about 1 %."""
+    s = spread_of_sample_means(HALVES, samples=3, tolerance=0.05)
+    assert s["size"] == 400 and s["samples"] == 3 and s["seed"] == 0
+    assert s["median_spread_percent"] == pytest.approx(100 * _median_range_of_normals(3) * 0.05, rel=0.06)
+    # the spread falls as one over the root of the size: half the median spread asks for four times
+    # the members
+    half = spread_of_sample_means(HALVES, tolerance=s["median_spread_percent"] / 200)
+    assert half["size_for_median_within_tolerance"] == pytest.approx(4 * 400, rel=0.01)
+    # a tolerance at the median spread holds in half the draws
+    at_median = spread_of_sample_means(HALVES, tolerance=s["median_spread_percent"] / 100)
+    assert at_median["fraction_within_tolerance"] == pytest.approx(0.5, abs=0.01)
+
+
+def test_equal_values_have_no_spread_and_draws_repeat_with_the_seed():
+    s = spread_of_sample_means([7.0] * 10)
+    assert s["median_spread_percent"] == 0.0 and s["fraction_within_tolerance"] == 1.0
+    assert s["size_for_median_within_tolerance"] == 1
+    values = np.random.default_rng(3).lognormal(size=50)
+    assert spread_of_sample_means(values, seed=4) == spread_of_sample_means(values, seed=4)
+    assert spread_of_sample_means(values, seed=4) != spread_of_sample_means(values, seed=5)
+
+
+def test_all_zero_draws_count_as_no_spread_and_a_zero_beside_a_mean_as_infinite():
+    assert spread_of_sample_means([0.0, 0.0, 0.0])["median_spread_percent"] == 0.0
+    # single-member samples of a thousand values, one not zero: now and then a draw holds it beside
+    # zero means (an infinite spread), so not every draw is within the tolerance
+    s = spread_of_sample_means([0.0] * 999 + [1.0], size=1, trials=2000)
+    assert s["median_spread_percent"] == 0.0 and s["fraction_within_tolerance"] < 1.0
+
+
+@pytest.mark.parametrize("values, kwargs, expected", [
+    ([1.0], {}, "at least two values"),
+    ([1.0, -2.0], {}, "not negative"),
+    ([1.0, float("nan")], {}, "finite"),
+    ([1.0, 2.0], {"samples": 1}, "samples = 1, must be 2 or more"),
+    ([1.0, 2.0], {"tolerance": 0.0}, "tolerance = 0.0, must be in (0, 1)"),
+])
+def test_bad_arguments_are_named(values, kwargs, expected):
+    with pytest.raises(ValueError, match=expected.replace("(", r"\(").replace(")", r"\)")):
+        spread_of_sample_means(values, **kwargs)
