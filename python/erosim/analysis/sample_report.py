@@ -57,6 +57,10 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
 
 
+def _count(n: int) -> str:
+    return f"{n:,}".replace(",", " ")
+
+
 def figures(ensemble_dir: Path, ref: dict | None = None, join: list[Path] | None = None) -> dict:
     """Statistics of the members done, with the counts against the measured depth range and the cost."""
     return _figures(ensemble_dir, *member_summaries(ensemble_dir), ref, join)
@@ -87,8 +91,9 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
             out[key]["se_percent"] = standard_error_percent([s[key] for s in summaries if s.get(key) is not None])
     volumes = [s["crater_volume_um3"] for s in summaries if s.get("crater_volume_um3") is not None]
     out.update({
+        # samples of the scene's size (all its particles), also while only part of it is done
         "sampling_crater_volume": (spread_of_sample_means(volumes, samples=int(ref.get("samples", 3)),
-                                                          tolerance=SAMPLE_AGREEMENT)
+                                                          size=own["members_planned"], tolerance=SAMPLE_AGREEMENT)
                                    if len(volumes) > 1 else None),
         "failed_members": failed, "members_not_run": len(plan["members"]) - len(ids) - len(failed),
         **own, "member_ids": ids,
@@ -216,8 +221,8 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
             f"of craters would have mean crater volumes within {spread['median_spread_percent']:.1f} % of one "
             f"another half the time, and within {spread['tolerance_percent']:g} % in "
             f"{100 * spread['fraction_within_tolerance']:.1f} % of draws (bootstrap of the members done, "
-            f"{_fmt(spread['trials'])} draws, seed {spread['seed']})"
-            + (f"; half the time within {spread['tolerance_percent']:g} % asks for about {_fmt(needed)} members a "
+            f"{_count(spread['trials'])} draws, seed {spread['seed']})"
+            + (f"; half the time within {spread['tolerance_percent']:g} % asks for about {_count(needed)} members a "
                "sample." if needed else "."))
     if f["wall_seconds_per_member"]:
         w = f["wall_seconds_per_member"]
