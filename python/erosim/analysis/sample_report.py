@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
-from .sampling import spread_of_sample_means, standard_error_percent
 from ..spec.rhomboid import DATA
 from ..workflow.rundir import write_json_atomic
 from ..workflow.sample_impacts import plot_distributions, statistics
+from .sampling import spread_of_sample_means, standard_error_percent
 
 BLASTING_CONDITIONS = DATA / "blasting_conditions.toml"
 ROWS = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
