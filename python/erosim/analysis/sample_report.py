@@ -15,7 +15,7 @@ from ..atomic import write_text_atomic
 from ..spec.rhomboid import DATA
 from ..workflow.rundir import write_json_atomic
 from ..workflow.sample_impacts import plot_distributions, statistics
-from .sampling import spread_of_sample_means, standard_error_percent
+from .sampling import spread_of_sample_means
 
 BLASTING_CONDITIONS = DATA / "blasting_conditions.toml"
 ROWS = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
@@ -86,9 +86,6 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
     depths = np.array([s["depth_um"] for s in summaries], dtype=float)
     wall = [s["wall_seconds"] for s in summaries if s.get("wall_seconds") is not None]
     out = statistics(summaries)
-    for _, key in ROWS:
-        if key in out:
-            out[key]["se_percent"] = standard_error_percent([s[key] for s in summaries if s.get(key) is not None])
     volumes = [s["crater_volume_um3"] for s in summaries if s.get("crater_volume_um3") is not None]
     out.update({
         # samples of the scene's size (all its particles), also while only part of it is done

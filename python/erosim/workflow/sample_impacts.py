@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.sampling import standard_error_percent
 from ..samples import powder, read_sample
 from ..spec.isolated import IsolatedImpact, Piece
 from ..spec.overlapping import OverlappingImpacts, SampleParticle
@@ -127,15 +128,16 @@ def create(ensemble_dir: Path, scene: Scene, scene_file: Path) -> list[dict]:
 
 
 def statistics(summaries: list[dict]) -> dict:
-    """Mean, standard deviation, median and range of each crater quantity, and the fractions
-    tumbling each way, removing material and embedded (at rest), over the members that finished."""
+    """Mean, standard deviation, standard error of the mean (percent of it), median and range of
+    each crater quantity, and the fractions tumbling each way, removing material and embedded (at
+    rest), over the members that finished."""
     out = {"members": len(summaries)}
     for q in QUANTITIES:
         vals = np.array([s[q] for s in summaries if s.get(q) is not None], dtype=float)
         if len(vals):
             out[q] = {"mean": float(vals.mean()), "sd": float(vals.std(ddof=1)) if len(vals) > 1 else 0.0,
                       "median": float(np.median(vals)), "min": float(vals.min()), "max": float(vals.max()),
-                      "n": int(len(vals))}
+                      "n": int(len(vals)), "se_percent": standard_error_percent(vals)}
     senses = [s.get("tumbling") for s in summaries]
     for sense in ("forward", "backward", "none"):
         out[f"fraction_tumbling_{sense}"] = senses.count(sense) / len(senses) if senses else None
