@@ -16,7 +16,7 @@ TEST_WORKERS ?= $(JOBS)
 
 .PHONY: install plugin test test-fast demo bench bench-models taylor-convergence stability clean system-deps \
   speed-accuracy cheap-rungs convergence-spacing convergence-kernel convergence-cfl fidelity-rows fidelity-table \
-  erosion-rate-3d fidelity-rows-fine fidelity-rows-3d
+  erosion-rate-3d fidelity-rows-fine fidelity-rows-3d validation-report
 
 install: $(STAMP) plugin
 
@@ -141,6 +141,19 @@ FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_
   docs/validation_rhomboid_2d_20um_exact.json
 fidelity-table: install
 	$(VENV)/bin/erosim report fidelity $(FIDELITY_REPORTS) -o docs/fidelity_table.md
+
+# docs/validation.md: the validation report, each goal of the validation against erosim's figure and
+# the reference model's, from the records in docs/ (it runs nothing); the first validate report is
+# the stated rung, the goals' one
+VALIDATION_RECORDS ?= docs/validation_rhomboid_2d_20um_exact.json docs/validation_rhomboid_rigid_plastic.json \
+  docs/validation_rhomboid_2d_120um.json docs/validation_rhomboid_2d_60um.json docs/validation_rhomboid_2d_40um.json \
+  docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_40um_exact.json \
+  docs/validation_rhomboid_2d_20um_as.json docs/validation_rhomboid_2d_10um_as.json \
+  docs/validation_rhomboid_slice3d_60um.json docs/validation_rhomboid_full3d_120um.json \
+  docs/validation_rhomboid_full3d_60um.json \
+  docs/sample_alumina_90deg_10um_partial.json docs/sample_alumina_30deg_10um.json
+validation-report: install
+	$(VENV)/bin/erosim report overview $(VALIDATION_RECORDS) -o docs/validation.md
 
 # the rungs below SPH: rigid-plastic resolution and cost (bench/bench_models.py, as make bench-models),
 # the rigid-plastic validation rows and the analytic curves of docs/fidelity_ladder.md

@@ -24,6 +24,9 @@ ROWS = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volu
 # The validation issue asks that the reference's independent samples (``samples`` in the data) agree
 # in mean crater volume within this fraction.
 SAMPLE_AGREEMENT = 0.06
+# The fraction of the sample reported tumbling forward at 30 deg (a comment of the data's
+# [non_overlapping] table, not one of its keys).
+REPORTED_FORWARD_AT_30 = 0.96
 
 
 def reference(path: Path = BLASTING_CONDITIONS) -> dict:
@@ -207,7 +210,7 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
               f"- Measured craters were {low:g}-{high:g} um deep: {f['below_measured_range']} of {n} are "
               f"shallower, {f['above_measured_range']} deeper.",
               f"- Tumbling: {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
-              + (" (reported at 30 deg: about 96 % forward)." if abs(f["alpha_deg"] - 30.0) < 1e-9 else "."),
+              + (f" (reported at 30 deg: about {100 * REPORTED_FORWARD_AT_30:.0f} % forward)." if abs(f["alpha_deg"] - 30.0) < 1e-9 else "."),
               f"- Removing material: {100 * f['fraction_removing_material']:.0f} %; at rest in the crater when "
               f"the run ended: {100 * f['fraction_at_rest']:.0f} %."]
     spread = f["sampling_crater_volume"]

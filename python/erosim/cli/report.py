@@ -9,25 +9,32 @@ the fidelity ladder side by side on the same rows (errors, mechanisms, tumbling,
 the record of a sample of isolated impacts (a sample_3d ensemble, finished or part way) beside
 the measured figures, with its distributions and a JSON of the figures and of every member;
 ``--join`` adds the members of earlier records of other shares of the same sample (run as
-``--members`` shares in other jobs or sessions)."""
+``--members`` shares in other jobs or sessions).
+
+``erosim report overview REPORT.json ... RECORD.json ... -o docs/validation.md``: the validation
+report, one page over the records kept in docs/: each goal of the validation against erosim's
+figure (and the reference model's), the rhomboid rows of the first validate report given, the
+errors of every rung over spacing and dimension, and the sample records side by side."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from ..analysis import fidelity_table, sample_report
+from ..analysis import fidelity_table, sample_report, validation_overview
 from ..analysis.validation_report import markdown
 from ..spec.rhomboid import RHOMBOID_CASES
 
 
 def add_parser(sub):
     p = sub.add_parser("report", help="write a Markdown report from validation reports or a sample ensemble")
-    p.add_argument("kind", choices=["validation", "fidelity", "sample"],
+    p.add_argument("kind", choices=["validation", "fidelity", "sample", "overview"],
                    help="validation: one report in detail; fidelity: several rungs side by side; "
-                        "sample: a sample_3d ensemble directory")
+                        "sample: a sample_3d ensemble directory; overview: the validation report over "
+                        "validate reports (the first is the stated rung) and sample records")
     p.add_argument("report", nargs="+",
-                   help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory)")
+                   help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory; "
+                        "overview: validate reports and the JSON of sample records, in any mix)")
     p.add_argument("--notes", help="sample: a Markdown file whose lines go under Notes (default: keep the earlier ones)")
     p.add_argument("--join", action="append", default=[],
                    help="sample: an earlier record (its JSON) of another share of the same sample, whose members "
@@ -38,7 +45,7 @@ def add_parser(sub):
     p.add_argument("-o", "--output", required=True, help="Markdown file (the plot is written beside it)")
 
 
-def read_report(name: str) -> dict:
+def read_json(name: str) -> dict:
     path = Path(name)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: report not found")
@@ -46,6 +53,14 @@ def read_report(name: str) -> dict:
         report = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: not a JSON report ({exc})") from None
+    if not isinstance(report, dict):
+        raise ValueError(f"{path}: not an erosim report (a JSON object is expected)")
+    return report
+
+
+def read_report(name: str, report: dict | None = None) -> dict:
+    path = Path(name)
+    report = read_json(name) if report is None else report
     if not isinstance(report, dict) or not isinstance(report.get("rows"), list):
         raise ValueError(f"{path}: not an erosim validate report (no 'rows' list)")
     bad = [i for i, r in enumerate(report["rows"]) if not isinstance(r, dict) or "point" not in r]
@@ -65,6 +80,20 @@ def main(args) -> int:
             notes = Path(args.notes).read_text().rstrip("\n").splitlines()
         out = sample_report.markdown(Path(args.report[0]), Path(args.output), args.title, notes,
                                      join=[Path(p) for p in args.join])
+        print(f"erosim report: {out}")
+        return 0
+    if args.kind == "overview":
+        reports, records = [], []
+        for name in args.report:
+            data = read_json(name)
+            if validation_overview.is_sample_record(data):
+                records.append((name, data))
+            else:
+                reports.append((name, read_report(name, data)))
+        angles = [rec["alpha_deg"] for _, rec in records]
+        if len(set(angles)) < len(angles):
+            raise ValueError(f"erosim report overview: give one sample record an angle (angles {angles})")
+        out = validation_overview.markdown(reports, records, args.cases, args.output, args.title)
         print(f"erosim report: {out}")
         return 0
     reports = [read_report(name) for name in args.report]

@@ -1,0 +1,296 @@
+"""The validation report: one page over the validation records kept in ``docs/``, each goal of
+the validation against what erosim gives, the reference study's model beside it where the data
+hold its values.
+
+Its inputs are records other commands wrote, so it runs nothing:
+- ``erosim validate`` reports (single rhomboid impacts). The first one given is the stated rung,
+  the one the goals are judged on; all of them make the tables over spacing and dimension.
+- ``erosim report sample`` records (isolated impacts of the alumina sample), one per angle.
+The goals and the measured figures come from the data (``rhomboid_impacts_al6061.csv``,
+``blasting_conditions.toml``); a goal without a record says so rather than going missing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from scipy.stats import binomtest
+
+from ..atomic import write_text_atomic
+from .fidelity_table import rung_label, rung_summary
+from .sample_report import REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, reference as sample_reference
+from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
+                                plot_predicted_measured, reference_predictions, shown_path)
+
+# the validation issue's goal for the rhomboid rows: mean absolute error in depth and lip height
+GOAL_MAPE_PERCENT = 15.0
+SAMPLE_ROWS = (("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
+               ("pile-up volume (um^3)", "pileup_volume_um3"), ("pile-up height (um)", "lip_um"),
+               ("rebound speed (m/s)", "rebound_speed_mps"))
+# the settings that make a 3D rung's 2D counterpart: all model settings but the third dimension's
+_NOT_DIMENSION = tuple(k for k in MODEL_SETTINGS if k not in ("dimension", "slice_layers", "out_of_plane"))
+
+
+def is_sample_record(record: dict) -> bool:
+    """A record of ``erosim report sample`` (as opposed to an ``erosim validate`` report)."""
+    return isinstance(record.get("member_figures"), dict) and "alpha_deg" in record
+
+
+def forward_count(record: dict) -> tuple[int, int]:
+    """Members tumbling forward and members done, counted from the member figures."""
+    rows = [record["member_figures"][str(k)] for k in record["member_ids"]]
+    return sum(r.get("tumbling") == "forward" for r in rows), len(rows)
+
+
+def _num(v, digits=1):
+    """A figure for the tables: thousands spaced, small values to three significant digits."""
+    if v is None:
+        return "-"
+    if abs(v) >= 1000:
+        return f"{v:,.0f}".replace(",", " ")
+    return f"{v:.3g}" if 0 < abs(v) < 1 else f"{v:.{digits}f}"
+
+
+def _relative(path: Path, out: Path) -> str:
+    """A link from the report at ``out`` to ``path``: relative where both lie under one folder."""
+    try:
+        return str(Path(path).resolve().relative_to(out.parent.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _verdict(ok: bool | None) -> str:
+    return "-" if ok is None else ("met" if ok else "not met")
+
+
+def rhomboid_errors(report: dict, reference: dict) -> dict:
+    """erosim's and the reference model's MAPE over the rows the report ran, and the mechanisms."""
+    rows = [r for r in report["rows"] if not r.get("error")]
+    out = {"rows": len(rows)}
+    for q, _ in QUANTITIES:
+        out[f"{q}_mape"] = mape([percent_error(r.get(q), r.get(f"measured_{q}")) for r in rows])
+        out[f"{q}_mape_reference"] = mape([percent_error(reference.get(r["point"], {}).get(q),
+                                                         r.get(f"measured_{q}")) for r in rows])
+    judged = [r for r in rows if r.get("measured_mechanism")]
+    out["mechanisms_right"] = sum(r.get("mechanism") == r["measured_mechanism"] for r in judged)
+    out["mechanisms_judged"] = len(judged)
+    return out
+
+
+def counterpart_2d(reports: list[dict], report: dict) -> dict | None:
+    """The 2D report of the same model settings (spacing included) as a 3D one, if given."""
+    want = [repr(model_setting(report["settings"], k)) for k in _NOT_DIMENSION]
+    for other in reports:
+        s = other.get("settings", {})
+        if s.get("dimension", 2) == 2 and [repr(model_setting(s, k)) for k in _NOT_DIMENSION] == want:
+            return other
+    return None
+
+
+def plot_errors_over_spacing(rungs: list[tuple[str, dict, dict]], path: Path) -> Path | None:
+    """Depth and lip MAPE against spacing for the 2D SPH rungs with all their rows run, one line
+    per model (the settings but spacing), the goal drawn across; None if no rung qualifies."""
+    lines: dict[str, list[tuple[float, dict]]] = {}
+    for label, rep, errors in rungs:
+        s = rep.get("settings", {})
+        if s.get("dimension", 2) != 2 or s.get("fidelity", "sph") != "sph" or s.get("spacing_um") is None \
+                or errors["rows"] < len(rep["rows"]):
+            continue
+        model = label.replace(f", {s['spacing_um']:g} um", "")
+        lines.setdefault(model, []).append((float(s["spacing_um"]), errors))
+    if not lines:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), sharey=True)
+    for ax, (q, name) in zip(axes, QUANTITIES):
+        for i, (model, pts) in enumerate(sorted(lines.items())):
+            pts = sorted(pts, key=lambda t: t[0])
+            ax.plot([h for h, _ in pts], [e[f"{q}_mape"] for _, e in pts], marker="o", color=f"C{i}", label=model)
+        ax.axhline(GOAL_MAPE_PERCENT, color="k", lw=0.8, ls="--", label=f"goal {GOAL_MAPE_PERCENT:g} %")
+        ref = next((e[f"{q}_mape_reference"] for pts in lines.values() for _, e in pts
+                    if e[f"{q}_mape_reference"] is not None), None)
+        if ref is not None:
+            ax.axhline(ref, color="C1", lw=0.8, ls=":", label="reference model (LS-DYNA SPH)")
+        ax.set_xscale("log")
+        spacings = sorted({h for pts in lines.values() for h, _ in pts})
+        ax.set_xticks(spacings, [f"{h:g}" for h in spacings])
+        ax.minorticks_off()
+        ax.invert_xaxis()
+        ax.set_xlabel("spacing (um)")
+        ax.set_title(f"{name}: mean absolute error", fontsize=9)
+    axes[0].set_ylabel("MAPE (%)")
+    axes[0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=140)
+    plt.close(fig)
+    return path
+
+
+def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tuple[list[str], list[tuple]]:
+    reference = reference_predictions(cases_csv)
+    source, stated = reports[0]
+    e = rhomboid_errors(stated, reference)
+    label = rung_label(stated.get("settings", {}))
+    goals = [("rhomboid rows: crater depth MAPE", f"<= {GOAL_MAPE_PERCENT:g} %", f"{fmt(e['depth_um_mape'], 1)} %",
+              f"{fmt(e['depth_um_mape_reference'], 1)} %",
+              None if e["depth_um_mape"] is None else e["depth_um_mape"] <= GOAL_MAPE_PERCENT),
+             ("rhomboid rows: lip height MAPE", f"<= {GOAL_MAPE_PERCENT:g} %", f"{fmt(e['lip_um_mape'], 1)} %",
+              f"{fmt(e['lip_um_mape_reference'], 1)} %",
+              None if e["lip_um_mape"] is None else e["lip_um_mape"] <= GOAL_MAPE_PERCENT),
+             ("rhomboid rows: mechanism", "every row", f"{e['mechanisms_right']} of {e['mechanisms_judged']}", "-",
+              e["mechanisms_judged"] > 0 and e["mechanisms_right"] == e["mechanisms_judged"])]
+    rows = sorted(stated["rows"], key=lambda r: r["point"])
+    plot = plot_predicted_measured(rows, reference, out.with_name(out.stem + "_rhomboid.png"))
+    lines = ["## Single rhomboid impacts on Al6061-T6", "",
+             f"The stated rung: {label} (`{source}`), {e['rows']} rows run, nothing tuned per row.", "",
+             "| point | v (m/s) | alpha | theta | depth meas. | erosim (err %) | reference model (err %) "
+             "| lip meas. | erosim (err %) | reference model (err %) | mechanism meas. | erosim |",
+             "| " + " | ".join(["---"] * 12) + " |"]
+    for r in rows:
+        ref = reference.get(r["point"], {})
+        cells = [str(r["point"])] + [fmt(r.get(k, ref.get(k))) for k in ("v_mps", "alpha_deg", "theta_deg")]
+        for q, _ in QUANTITIES:
+            meas = r.get(f"measured_{q}")
+            ours = None if r.get("error") else r.get(q)
+            cells += [fmt(meas), f"{fmt(ours)} ({fmt(percent_error(ours, meas), 1)})",
+                      f"{fmt(ref.get(q))} ({fmt(percent_error(ref.get(q), meas), 1)})"]
+        cells += [r.get("measured_mechanism") or "-", "failed" if r.get("error") else (r.get("mechanism") or "-")]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", f"![predicted against measured]({plot.name})", "",
+              "### The errors over spacing and dimension", "",
+              "Every rung given, the mean absolute errors over the rows it ran (a rung with fewer rows is "
+              "not compared on the same set), with the reference model's over the same rows.", "",
+              "| rung | spacing (um) | rows | depth MAPE % | reference % | lip MAPE % | reference % "
+              "| mechanisms right | CPU s, rows run |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    summaries = []
+    for src, rep in reports:
+        s = rep.get("settings", {})
+        er, rs = rhomboid_errors(rep, reference), rung_summary(rep, reference)
+        summaries.append((s.get("spacing_um") or 0.0, src, rep, er, rs))
+    def order(t):       # the rigid-plastic rung first, then 2D and 3D SPH, each coarse to fine
+        s = t[2].get("settings", {})
+        return s.get("fidelity", "sph") == "sph", s.get("dimension", 2), -t[0]
+
+    for spacing, src, rep, er, rs in sorted(summaries, key=order):
+        lines.append(f"| {rs['label']} | {fmt(rep['settings'].get('spacing_um'))} | {er['rows']} | "
+                     f"{fmt(er['depth_um_mape'], 1)} | {fmt(er['depth_um_mape_reference'], 1)} | "
+                     f"{fmt(er['lip_um_mape'], 1)} | {fmt(er['lip_um_mape_reference'], 1)} | "
+                     f"{er['mechanisms_right']} / {er['mechanisms_judged']} | {fmt(rs['cpu_s_total'])} |")
+    spacing_plot = plot_errors_over_spacing([(rs["label"], rep, er) for _, _, rep, er, rs in summaries],
+                                            out.with_name(out.stem + "_spacing.png"))
+    if spacing_plot is not None:
+        lines += ["", f"![errors over spacing]({spacing_plot.name})"]
+    pairs = []
+    for _, src, rep, er, _ in summaries:
+        if rep.get("settings", {}).get("dimension", 2) == 3:
+            twin = counterpart_2d([r for _, _, r, _, _ in summaries], rep)
+            if twin is not None:
+                points = {r["point"] for r in rep["rows"] if not r.get("error")}
+                same = dict(twin, rows=[r for r in twin["rows"] if r["point"] in points])
+                pairs.append((rep, rhomboid_errors(same, reference), er))
+    if pairs:
+        lines += ["", "3D against 2D at the same settings, on the rows the 3D rung ran:", "",
+                  "| 3D rung | rows | depth MAPE %, 3D / 2D | lip MAPE %, 3D / 2D |", "| --- | --- | --- | --- |"]
+        for rep, two, three in pairs:
+            lines.append(f"| {rung_label(rep['settings'])} | {three['rows']} | {fmt(three['depth_um_mape'], 1)} / "
+                         f"{fmt(two['depth_um_mape'], 1)} | {fmt(three['lip_um_mape'], 1)} / "
+                         f"{fmt(two['lip_um_mape'], 1)} |")
+    lines += ["", "Per row and rung: `docs/fidelity_table.md`; each rung's own report beside its JSON.", ""]
+    return lines, goals
+
+
+def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str], list[tuple]]:
+    ref = sample_reference()
+    low, high = ref["crater_depths_um"]
+    records = sorted(records, key=lambda t: -t[1]["alpha_deg"])
+    heads = [f"{rec['alpha_deg']:g} deg" for _, rec in records]
+    lines = ["## Isolated impacts of the alumina sample", "",
+             f"The generated {ref['particles_per_sample']}-particle sample of the 150 um alumina powder on Al6061-T6 "
+             "at 117 +- 6 m/s, one particle a target. Mean (standard error of the mean) over the members done; "
+             f"the measured craters were {low:g}-{high:g} um deep.", "",
+             "| quantity | " + " | ".join(heads) + " |", "| --- | " + " | ".join(["---"] * len(records)) + " |"]
+    for label, key in SAMPLE_ROWS:
+        cells = []
+        for _, rec in records:
+            q = rec.get(key) or {}
+            se = q.get("se_percent")
+            cells.append("-" if q.get("mean") is None else
+                         f"{_num(q['mean'])}" + ("" if se is None else f" ({se:.1f} %)"))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    within = [1.0 - (rec["below_measured_range"] + rec["above_measured_range"]) / rec["members"] if rec["members"]
+              else None for _, rec in records]
+    lines += ["| craters within the measured depths | " + " | ".join(
+                  "-" if w is None else f"{100 * w:.0f} %" for w in within) + " |",
+              "| tumbling forward | " + " | ".join(f"{100 * rec['fraction_tumbling_forward']:.0f} %"
+                                                  for _, rec in records) + " |",
+              "| removing material | " + " | ".join(f"{100 * rec['fraction_removing_material']:.0f} %"
+                                                   for _, rec in records) + " |",
+              "| members done | " + " | ".join(f"{rec['members']} of {rec['members_planned']}"
+                                              for _, rec in records) + " |",
+              "| spacing (um) | " + " | ".join(f"{rec['spacing_um']:g}" for _, rec in records) + " |",
+              "| wall s a member | " + " | ".join(
+                  _num((rec.get("wall_seconds_per_member") or {}).get("mean"), 0) for _, rec in records) + " |",
+              ""]
+    for src, rec in records:
+        md = Path(src).with_suffix(".md")
+        lines += [f"{rec['alpha_deg']:g} deg: [{md.name}]({_relative(md, out)}), distributions:", "",
+                  f"![{rec['alpha_deg']:g} deg]({_relative(md.with_suffix('.png'), out)})", ""]
+    goals = []
+    for _, rec in records:
+        if abs(rec["alpha_deg"] - 30.0) < 1e-9:
+            k, n = forward_count(rec)
+            p = binomtest(k, n, REPORTED_FORWARD_AT_30).pvalue if n else None
+            goals.append(("sample at 30 deg: tumbling forward", f"about {100 * REPORTED_FORWARD_AT_30:.0f} % "
+                          "(reported; verdict: binomial test at P = 0.05)",
+                          f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g})" if n else "-",
+                          f"{100 * REPORTED_FORWARD_AT_30:.0f} %", None if p is None else p >= 0.05))
+    for (_, rec), w in zip(records, within):
+        goals.append((f"sample at {rec['alpha_deg']:g} deg: craters {low:g}-{high:g} um deep", "as measured",
+                      "-" if w is None else f"{100 * w:.0f} % within", "-", None))
+    spreads = [(rec["alpha_deg"], rec.get("sampling_crater_volume")) for _, rec in records]
+    text = "; ".join(f"{a:g} deg: one sample run, three of {s['size']} would agree within "
+                     f"{s['median_spread_percent']:.0f} % half the time, within {s['tolerance_percent']:g} % in "
+                     f"{100 * s['fraction_within_tolerance']:.0f} % of draws" for a, s in spreads if s)
+    goals.append((f"{ref['samples']} samples: mean crater volumes agree", f"within {100 * SAMPLE_AGREEMENT:g} %",
+                  text or "-", "-", None))
+    return lines, goals
+
+
+def markdown(reports: list[tuple[str, dict]], records: list[tuple[str, dict]], cases_csv, out,
+             title: str | None = None) -> Path:
+    """Write the validation report (and its plot) to ``out``; ``reports`` and ``records`` are
+    (shown source, JSON) pairs of validate reports and sample records."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    sources = [src for src, _ in reports] + [src for src, _ in records]
+    sections, goals = [], []
+    if reports:
+        lines, g = _rhomboid_lines(reports, cases_csv, out)
+        sections += lines
+        goals += g
+    else:
+        goals.append(("rhomboid rows: depth, lip, mechanism", "see the goals", "no validate report given", "-", None))
+    if records:
+        lines, g = _sample_lines(records, out)
+        sections += lines
+        goals += g
+    else:
+        goals.append(("isolated impacts of the sample", "see the goals", "no sample record given", "-", None))
+    goals.append(("overlapping impacts: erosion rate against angle", "maximum at 30 deg (measured)",
+                  "no record: a cluster run (docs/scenes.md)", "within 7 % of measured on average (reported)", None))
+    lines = [f"# {title or 'Validation of erosim against the reference study'}", "",
+             "Generated by `erosim report overview RECORD ... -o " + shown_path(out) + "` (`make validation-report`) "
+             "from the records listed at the end; it runs nothing.", "",
+             "## Goals", "",
+             "| goal | target | erosim | reference model | verdict |", "| --- | --- | --- | --- | --- |"]
+    for goal, target, ours, theirs, ok in goals:
+        lines.append(f"| {goal} | {target} | {ours} | {theirs} | {_verdict(ok)} |")
+    lines += ["", "A verdict is given where the goal is a number erosim's figure can be held to; the others are "
+              "figures to read against the measurement.", ""]
+    sections += ["## Records", "", *(f"- `{src}`" for src in sources), ""]
+    write_text_atomic(out, "\n".join(lines + sections))
+    return out

@@ -1,0 +1,129 @@
+"""erosim report overview: the validation report over hand-built validate reports and sample
+records, whose errors, counts and verdicts can be worked out by hand."""
+
+import json
+import math
+
+import pytest
+
+from erosim.analysis.validation_overview import counterpart_2d, forward_count, rhomboid_errors
+from erosim.analysis.validation_report import model_setting, reference_predictions
+from erosim.cli import main as cli
+
+CSV = ("point,angularity_deg,v_mps,theta_deg,alpha_deg,depth_um,lip_um,sim_depth_um,sim_lip_um,mechanism\n"
+       "1,45,29,0,90,100,50,110,40,pile-up\n"
+       "8,45,45,39,51,80,,120,,chip separation\n")
+
+
+def _row(point, depth, lip, mechanism, meas_depth, meas_lip, meas_mech, **extra):
+    return {"point": point, "depth_um": depth, "lip_um": lip, "mechanism": mechanism, "tumbling": "none",
+            "cpu_s": 10.0, "measured_depth_um": meas_depth, "measured_lip_um": meas_lip,
+            "measured_mechanism": meas_mech, **extra}
+
+
+SETTINGS = {"fidelity": "sph", "dimension": 2, "spacing_um": 40.0, "rate_model": "reference",
+            "artificial_stress": 0.0, "contact_surface": "exact"}
+# depth -10 % and +10 % -> 10 %, under the 15 % goal; lip -40 % (row 8 has no measured lip) -> 40 %;
+# row 8 called a pile-up: 1 of 2 mechanisms.  The reference model: depth +10 %, +50 % -> 30 %; lip -20 %.
+STATED = {"settings": SETTINGS,
+          "rows": [_row(1, 90.0, 30.0, "pile-up", 100.0, 50.0, "pile-up"),
+                   _row(8, 88.0, 5.0, "pile-up", 80.0, None, "chip separation")]}
+# the same model in a periodic slice, row 1 only: depth -20 %, lip -20 %
+SLICE = {"settings": {**SETTINGS, "dimension": 3, "slice_layers": 4},
+         "rows": [_row(1, 80.0, 40.0, "pile-up", 100.0, 50.0, "pile-up"),
+                  _row(8, None, None, None, 80.0, None, "chip separation", error="stopped")]}
+
+
+def _record(alpha, forward, members, below=0, above=0):
+    """A sample record of ``members`` members, ``forward`` of them tumbling forward."""
+    figures = {str(i): {"tumbling": "forward" if i < forward else "backward", "depth_um": 5.0}
+               for i in range(members)}
+    stat = {"mean": 5.0, "sd": 1.0, "se_percent": 2.0, "median": 5.0, "min": 4.0, "max": 6.0, "n": members}
+    return {"alpha_deg": alpha, "member_figures": figures, "member_ids": list(range(members)), "members": members,
+            "members_planned": members, "below_measured_range": below, "above_measured_range": above,
+            "fraction_tumbling_forward": forward / members, "fraction_removing_material": 0.0, "spacing_um": 10.0,
+            "wall_seconds_per_member": {"mean": 100.0}, "depth_um": stat, "crater_volume_um3": stat,
+            "sampling_crater_volume": {"size": members, "median_spread_percent": 20.0, "tolerance_percent": 6.0,
+                                       "fraction_within_tolerance": 0.05}}
+
+
+@pytest.fixture()
+def cases(tmp_path):
+    path = tmp_path / "cases.csv"
+    path.write_text(CSV)
+    return path
+
+
+def test_the_errors_of_a_rung_and_of_the_reference_model_are_over_the_rows_it_ran(cases):
+    ref = reference_predictions(cases)
+    e = rhomboid_errors(STATED, ref)
+    assert e["depth_um_mape"] == pytest.approx(10.0) and e["depth_um_mape_reference"] == pytest.approx(30.0)
+    assert e["lip_um_mape"] == pytest.approx(40.0) and e["lip_um_mape_reference"] == pytest.approx(20.0)
+    assert (e["mechanisms_right"], e["mechanisms_judged"]) == (1, 2)
+    s = rhomboid_errors(SLICE, ref)           # the stopped row is left out, the reference's too
+    assert s["rows"] == 1 and s["depth_um_mape"] == pytest.approx(20.0)
+    assert s["depth_um_mape_reference"] == pytest.approx(10.0)
+
+
+def test_a_3d_rung_is_paired_with_the_2d_rung_of_its_settings():
+    other = {"settings": {**SETTINGS, "spacing_um": 20.0}, "rows": []}
+    assert counterpart_2d([other, STATED, SLICE], SLICE) is STATED
+    assert counterpart_2d([other, SLICE], SLICE) is None
+    # a report from before --artificial-stress ran none: the same model as one that records 0
+    old = {"settings": {k: v for k, v in SETTINGS.items() if k != "artificial_stress"}, "rows": []}
+    assert model_setting(old["settings"], "artificial_stress") == 0.0
+    assert counterpart_2d([old], SLICE) is old
+
+
+def test_forward_tumbling_is_counted_from_the_members(tmp_path, cases):
+    assert forward_count(_record(30.0, 7, 10)) == (7, 10)
+    # all ten forward is the likeliest count at 0.96: P = 1, consistent with the report
+    path = tmp_path / "s30.json"
+    path.write_text(json.dumps(_record(30.0, 10, 10)))
+    out = tmp_path / "v.md"
+    assert cli(["report", "overview", str(path), "--cases", str(cases), "-o", str(out)]) == 0
+    assert "| 10 of 10, 100 % (P = 1) | 96 % | met |" in out.read_text()
+
+
+def test_the_report_judges_each_goal_from_the_records(tmp_path, cases, capsys):
+    paths = {}
+    for name, data in {"stated": STATED, "slice": SLICE, "s30": _record(30.0, 7, 10, below=3),
+                       "s90": _record(90.0, 2, 4)}.items():
+        paths[name] = tmp_path / f"{name}.json"
+        paths[name].write_text(json.dumps(data))
+    out = tmp_path / "docs" / "validation.md"
+    assert cli(["report", "overview", str(paths["stated"]), str(paths["s30"]), str(paths["slice"]),
+                str(paths["s90"]), "--cases", str(cases), "-o", str(out)]) == 0
+    text = out.read_text()
+    goals = {line.split(" | ")[0].lstrip("| "): line for line in text.splitlines() if line.startswith("| ")}
+    assert goals["rhomboid rows: crater depth MAPE"].endswith("| 10.0 % | 30.0 % | met |")
+    assert goals["rhomboid rows: lip height MAPE"].endswith("| 40.0 % | 20.0 % | not met |")
+    assert "| 1 of 2 | - | not met |" in goals["rhomboid rows: mechanism"]
+    # 7 of 10 forward against 0.96: every count up to 7 is as unlikely as 7 or less, every count
+    # above it likelier, so the two-sided P is the lower tail, 0.0062: not the reported fraction
+    p = sum(math.comb(10, k) * 0.96 ** k * 0.04 ** (10 - k) for k in range(8))
+    assert f"7 of 10, 70 % (P = {p:.2g})" in goals["sample at 30 deg: tumbling forward"]
+    assert goals["sample at 30 deg: tumbling forward"].endswith("| not met |")
+    assert "70 % within" in goals["sample at 30 deg: craters 3-37 um deep"]
+    assert "overlapping impacts: erosion rate against angle" in goals
+    # the stated rung's table, the slice against its 2D twin on the slice's one row, both angles
+    assert "| 8 | 45 | 51 | 39 | 80 | 88 (10.0) | 120 (50.0) |" in text
+    assert "| SPH 3D slice (4 layers), 40 um | 1 | 20.0 / 10.0 | 20.0 / 40.0 |" in text
+    assert "| quantity | 90 deg | 30 deg |" in text and "| tumbling forward | 50 % | 70 % |" in text
+    assert (tmp_path / "docs" / "validation_rhomboid.png").is_file()
+    assert (tmp_path / "docs" / "validation_spacing.png").is_file()
+
+
+def test_two_records_of_one_angle_are_refused(tmp_path, cases, capsys):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text(json.dumps(_record(30.0, 1, 2)))
+    b.write_text(json.dumps(_record(30.0, 2, 2)))
+    assert cli(["report", "overview", str(a), str(b), "-o", str(tmp_path / "v.md")]) != 0
+    assert "one sample record an angle" in capsys.readouterr().err
+
+
+def test_a_json_that_is_neither_is_refused_by_name(tmp_path, capsys):
+    bad = tmp_path / "list.json"
+    bad.write_text("[1, 2]")
+    assert cli(["report", "overview", str(bad), "-o", str(tmp_path / "v.md")]) != 0
+    assert "list.json: not an erosim report" in capsys.readouterr().err
