@@ -99,6 +99,10 @@ def test_records_of_two_shares_of_one_sample_join_and_another_sample_is_refused(
     assert f["depth_um"]["mean"] == 13.0 and f["members_not_run"] == 0
     assert f["wall_seconds_per_member"]["total"] == 10.0 + 20.0 + 30.0 + 40.0
     assert "all 4 members done (2 of them from the joined records)" in out.read_text()
+    # written again over itself: the record joined is named as its own earlier version
+    assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(out.with_suffix(".json"))]) == 0
+    assert json.loads(out.with_suffix(".json").read_text())["member_ids"] == [0, 1, 2, 3]
+    assert "`all.json` was this record's earlier version, its members joined." in out.read_text()
     other = json.loads(rec_b.with_suffix(".json").read_text())
     other["seed"] = 8
     (tmp_path / "other.json").write_text(json.dumps(other))

@@ -17,7 +17,7 @@ from scipy.stats import binomtest
 
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
-from .sample_report import REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, reference as sample_reference
+from .sample_report import REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, format_figure, reference as sample_reference
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
 
@@ -41,13 +41,8 @@ def forward_count(record: dict) -> tuple[int, int]:
     return sum(r.get("tumbling") == "forward" for r in rows), len(rows)
 
 
-def _num(v, digits=1):
-    """A figure for the tables: thousands spaced, small values to three significant digits."""
-    if v is None:
-        return "-"
-    if abs(v) >= 1000:
-        return f"{v:,.0f}".replace(",", " ")
-    return f"{v:.3g}" if 0 < abs(v) < 1 else f"{v:.{digits}f}"
+def _num(v) -> str:
+    return "-" if v is None else format_figure(v)
 
 
 def _relative(path: Path, out: Path) -> str:
@@ -233,7 +228,7 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
                                               for _, rec in records) + " |",
               "| spacing (um) | " + " | ".join(f"{rec['spacing_um']:g}" for _, rec in records) + " |",
               "| wall s a member | " + " | ".join(
-                  _num((rec.get("wall_seconds_per_member") or {}).get("mean"), 0) for _, rec in records) + " |",
+                  _num((rec.get("wall_seconds_per_member") or {}).get("mean")) for _, rec in records) + " |",
               ""]
     for src, rec in records:
         md = Path(src).with_suffix(".md")
