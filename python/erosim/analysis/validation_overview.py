@@ -26,6 +26,10 @@ GOAL_MAPE_PERCENT = 15.0
 SAMPLE_ROWS = (("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
                ("pile-up volume (um^3)", "pileup_volume_um3"), ("pile-up height (um)", "lip_um"),
                ("rebound speed (m/s)", "rebound_speed_mps"))
+# The reference model's reported errors against the measured sample means, in percent, of crater
+# volume, pile-up volume, crater depth and pile-up height (a comment of the data's
+# [non_overlapping] table); the measured means themselves are not in the data.
+REPORTED_SAMPLE_ERRORS = {90.0: (6, 15, 17, 17), 30.0: (2, 16, 4, 12)}
 # the settings that make a 3D rung's 2D counterpart: all model settings but the third dimension's
 _NOT_DIMENSION = tuple(k for k in MODEL_SETTINGS if k not in ("dimension", "slice_layers", "out_of_plane"))
 
@@ -206,7 +210,11 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
     lines = ["## Isolated impacts of the alumina sample", "",
              f"The generated {ref['particles_per_sample']}-particle sample of the 150 um alumina powder on Al6061-T6 "
              "at 117 +- 6 m/s, one particle a target. Mean (standard error of the mean) over the members done; "
-             f"the measured craters were {low:g}-{high:g} um deep.", "",
+             f"the measured craters were {low:g}-{high:g} um deep. The reference model's means were reported "
+             "within " + "; ".join(f"{'/'.join(str(e) for e in errs)} % at {a:g} deg"
+                                   for a, errs in REPORTED_SAMPLE_ERRORS.items())
+             + " of the measured ones (crater volume, pile-up volume, crater depth, pile-up height); the measured "
+             "means are not in the data, so erosim's are read against the measured depth range only.", "",
              "| quantity | " + " | ".join(heads) + " |", "| --- | " + " | ".join(["---"] * len(records)) + " |"]
     for label, key in SAMPLE_ROWS:
         cells = []
