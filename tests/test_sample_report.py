@@ -129,3 +129,19 @@ def test_the_record_says_how_well_its_means_are_known(tmp_path, capsys):
     # sd sqrt(2) * 100 over root 2, of a mean of 300
     assert figures["crater_volume_um3"]["se_percent"] == pytest.approx(100 / 3)
     assert "| crater volume (um^3) | 300.0 | 141.4 | 33.3 % |" in out.read_text()
+
+
+def test_depths_are_counted_against_the_spacing_and_tumbling_within_the_measured_range(tmp_path, capsys):
+    """Depths 2 (member 0, backward), 5, 9.9, 10 and 40 um at 10 um spacing: one under half a
+    spacing, two from half to one, two of one or more; in the measured 3-37 um: 5, 9.9 and 10,
+    all forward (40 is deeper, 2 shallower)."""
+    d = _ensemble(tmp_path, [2.0, 5.0, 9.9, 10.0, 40.0])
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(d), "-o", str(out)]) == 0
+    figures = json.loads(out.with_suffix(".json").read_text())
+    assert figures["depth_against_spacing"] == {"spacing_um": 10.0, "under_half": 1, "half_to_one": 2,
+                                                "one_or_more": 2}
+    assert figures["tumbling_in_measured_range"] == {"members": 3, "forward": 3, "backward": 0, "none": 0}
+    text = out.read_text()
+    assert "Depth against the spacing (10 um): 1 under half a spacing, 2 from half to one, 2 of one or more." in text
+    assert "of the 3 craters in the measured range, 3 forward (100 %), 0 backward, 0 none." in text

@@ -36,7 +36,8 @@ SLICE = {"settings": {**SETTINGS, "dimension": 3, "slice_layers": 4},
 
 def _record(alpha, forward, members, below=0, above=0):
     """A sample record of ``members`` members, ``forward`` of them tumbling forward."""
-    figures = {str(i): {"tumbling": "forward" if i < forward else "backward", "depth_um": 5.0}
+    # the backward members glance: craters 1 um deep, below the measured 3-37 um
+    figures = {str(i): {"tumbling": "forward" if i < forward else "backward", "depth_um": 5.0 if i < forward else 1.0}
                for i in range(members)}
     stat = {"mean": 5.0, "sd": 1.0, "se_percent": 2.0, "median": 5.0, "min": 4.0, "max": 6.0, "n": members}
     return {"alpha_deg": alpha, "member_figures": figures, "member_ids": list(range(members)), "members": members,
@@ -104,7 +105,11 @@ def test_the_report_judges_each_goal_from_the_records(tmp_path, cases, capsys):
     p = sum(math.comb(10, k) * 0.96 ** k * 0.04 ** (10 - k) for k in range(8))
     assert f"7 of 10, 70 % (P = {p:.2g})" in goals["sample at 30 deg: tumbling forward"]
     assert goals["sample at 30 deg: tumbling forward"].endswith("| not met |")
-    assert "70 % within" in goals["sample at 30 deg: craters 3-37 um deep"]
+    # the three backward ones glanced: among the craters in the measured range all 7 are forward
+    assert "| 7 of 7, 100 % (P = 1) | 96 % | met |" in goals["sample at 30 deg: tumbling forward, craters 3-37 um deep"]
+    # 5 um at 10 um spacing: from half to one spacing; 1 um: under half
+    assert "| depths under half a spacing / half to one / one or more | 2 / 2 / 0 | 3 / 7 / 0 |" in text
+    assert "70 % within" in goals["sample at 30 deg: craters 3-37 um deep"]   # 3 of 10 below, by the counts
     assert "overlapping impacts: erosion rate against angle" in goals
     # the stated rung's table, the slice against its 2D twin on the slice's one row, both angles
     assert "| 8 | 45 | 51 | 39 | 80 | 88 (10.0) | 120 (50.0) |" in text

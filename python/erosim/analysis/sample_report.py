@@ -70,6 +70,24 @@ def figures(ensemble_dir: Path, ref: dict | None = None, join: list[Path] | None
     return _figures(ensemble_dir, *member_summaries(ensemble_dir), ref, join)
 
 
+def tumbling_in_range(summaries: list[dict], low: float, high: float) -> dict:
+    """How the members whose craters lie in the measured depth range tumbled: the sense the
+    measurement could have seen, since a crater shallower than ``low`` was not among those measured."""
+    inside = [s for s in summaries if low <= s["depth_um"] <= high]
+    return {"members": len(inside), **{sense: sum(s.get("tumbling") == sense for s in inside)
+                                       for sense in ("forward", "backward", "none")}}
+
+
+def depth_against_spacing(depths: np.ndarray, spacing_um: float) -> dict:
+    """Crater depths counted under half a particle spacing, from half to one, and one or more: the
+    height map sees a top-layer particle displaced within its column, or the layer under it once
+    it has left, so depths between half a spacing and one are where the map resolves least."""
+    depths = np.asarray(depths, dtype=float)
+    half, one = 0.5 * spacing_um, spacing_um
+    return {"spacing_um": spacing_um, "under_half": int((depths < half).sum()),
+            "half_to_one": int(((depths >= half) & (depths < one)).sum()), "one_or_more": int((depths >= one).sum())}
+
+
 def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: list[dict], ref: dict | None,
              join: list[Path] | None = None) -> dict:
     scene = plan["scene"]
@@ -101,6 +119,8 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
         "joined_from": [Path(p).name for p in (join or [])],
         "below_measured_range": int((depths < low).sum()), "above_measured_range": int((depths > high).sum()),
         "measured_depth_range_um": [low, high],
+        "tumbling_in_measured_range": tumbling_in_range(summaries, low, high),
+        "depth_against_spacing": depth_against_spacing(depths, float(own["spacing_um"])),
         "wall_seconds_per_member": ({"mean": float(np.mean(wall)), "min": float(np.min(wall)),
                                      "max": float(np.max(wall)), "total": float(np.sum(wall))} if wall else None),
         "target_particles": {"min": int(min(s["particles"] for s in summaries)),
@@ -209,11 +229,19 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
             lines.append(f"| {label} | {format_figure(q['mean'])} | {format_figure(q['sd'])} | {se} | "
                          + " | ".join(format_figure(q[k]) for k in ("median", "min", "max")) + f" | {q['n']} |")
     fwd, bwd, none = (100 * f[f"fraction_tumbling_{s}"] for s in ("forward", "backward", "none"))
+    by_depth, inside = f["depth_against_spacing"], f["tumbling_in_measured_range"]
+    h = by_depth["spacing_um"]
     lines += ["",
               f"- Measured craters were {low:g}-{high:g} um deep: {f['below_measured_range']} of {n} are "
               f"shallower, {f['above_measured_range']} deeper.",
+              f"- Depth against the spacing ({h:g} um): {by_depth['under_half']} under half a spacing, "
+              f"{by_depth['half_to_one']} from half to one, {by_depth['one_or_more']} of one or more.",
               f"- Tumbling: {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
-              + (f" (reported at 30 deg: about {100 * REPORTED_FORWARD_AT_30:.0f} % forward)." if abs(f["alpha_deg"] - 30.0) < 1e-9 else "."),
+              + (f" (reported at 30 deg: about {100 * REPORTED_FORWARD_AT_30:.0f} % forward)"
+                 if abs(f["alpha_deg"] - 30.0) < 1e-9 else "")
+              + (f"; of the {inside['members']} craters in the measured range, {inside['forward']} forward "
+                 f"({100 * inside['forward'] / inside['members']:.0f} %), {inside['backward']} backward, "
+                 f"{inside['none']} none." if inside["members"] else "."),
               f"- Removing material: {100 * f['fraction_removing_material']:.0f} %; at rest in the crater when "
               f"the run ended: {100 * f['fraction_at_rest']:.0f} %."]
     spread = f["sampling_crater_volume"]

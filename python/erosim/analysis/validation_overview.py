@@ -17,7 +17,8 @@ from scipy.stats import binomtest
 
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
-from .sample_report import REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, format_figure, reference as sample_reference
+from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
+                            reference as sample_reference)
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
 
@@ -39,9 +40,12 @@ def is_sample_record(record: dict) -> bool:
     return isinstance(record.get("member_figures"), dict) and "alpha_deg" in record
 
 
-def forward_count(record: dict) -> tuple[int, int]:
-    """Members tumbling forward and members done, counted from the member figures."""
+def forward_count(record: dict, depths_um: tuple[float, float] | None = None) -> tuple[int, int]:
+    """Members tumbling forward and members counted, from the member figures; with ``depths_um``
+    only the members whose crater depth lies in that range."""
     rows = [record["member_figures"][str(k)] for k in record["member_ids"]]
+    if depths_um is not None:
+        rows = [r for r in rows if depths_um[0] <= r["depth_um"] <= depths_um[1]]
     return sum(r.get("tumbling") == "forward" for r in rows), len(rows)
 
 
@@ -228,6 +232,10 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
               else None for _, rec in records]
     lines += ["| craters within the measured depths | " + " | ".join(
                   "-" if w is None else f"{100 * w:.0f} %" for w in within) + " |",
+              "| depths under half a spacing / half to one / one or more | " + " | ".join(
+                  "{under_half} / {half_to_one} / {one_or_more}".format(**depth_against_spacing(
+                      [r["depth_um"] for r in rec["member_figures"].values()], float(rec["spacing_um"])))
+                  for _, rec in records) + " |",
               "| tumbling forward | " + " | ".join(f"{100 * rec['fraction_tumbling_forward']:.0f} %"
                                                   for _, rec in records) + " |",
               "| removing material | " + " | ".join(f"{100 * rec['fraction_removing_material']:.0f} %"
@@ -245,12 +253,13 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
     goals = []
     for _, rec in records:
         if abs(rec["alpha_deg"] - 30.0) < 1e-9:
-            k, n = forward_count(rec)
-            p = binomtest(k, n, REPORTED_FORWARD_AT_30).pvalue if n else None
-            goals.append(("sample at 30 deg: tumbling forward", f"about {100 * REPORTED_FORWARD_AT_30:.0f} % "
-                          "(reported; verdict: binomial test at P = 0.05)",
-                          f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g})" if n else "-",
-                          f"{100 * REPORTED_FORWARD_AT_30:.0f} %", None if p is None else p >= 0.05))
+            for which, depths in (("", None), (f", craters {low:g}-{high:g} um deep", (low, high))):
+                k, n = forward_count(rec, depths)
+                p = binomtest(k, n, REPORTED_FORWARD_AT_30).pvalue if n else None
+                goals.append((f"sample at 30 deg: tumbling forward{which}",
+                              f"about {100 * REPORTED_FORWARD_AT_30:.0f} % (reported; verdict: binomial test at "
+                              "P = 0.05)", f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g})" if n else "-",
+                              f"{100 * REPORTED_FORWARD_AT_30:.0f} %", None if p is None else p >= 0.05))
     for (_, rec), w in zip(records, within):
         goals.append((f"sample at {rec['alpha_deg']:g} deg: craters {low:g}-{high:g} um deep", "as measured",
                       "-" if w is None else f"{100 * w:.0f} % within", "-", None))
