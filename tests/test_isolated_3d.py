@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from datafiles import SAMPLE_3D_SCENES
+from datafiles import SAMPLE_3D_SCENES, SAMPLE_3D_SEEDED
 from erosim.samples.sample_file import spheres
 from erosim.samples.shapes import prism
 from erosim.spec.isolated import IsolatedImpact, Piece, pieces_centroid
@@ -166,6 +166,28 @@ def test_ready_sample_scenes_load():
     for path in SAMPLE_3D_SCENES:
         scene = load_scene(path)
         assert scene.scene.kind == "sample_3d" and scene.sample.n_particles == 124
+
+
+@pytest.mark.parametrize("angle", [90, 30])
+def test_the_independent_samples_differ_from_the_first_in_their_seed_alone(angle):
+    """Seeds 2 and 3 of a 10 um scene: the same scene but for its name and seed, and other particles."""
+    first_path = SAMPLE_3D_SCENES[1 if angle == 90 else 3]     # the 10 um scene of seed 1
+    first = load_scene(first_path)
+
+    def without_seed(scene):
+        d = scene.model_dump()
+        d["scene"].pop("name")
+        d["sample"].pop("seed")
+        return d
+
+    areas = [[p["area_um2"] for p in sample_impacts.load_sample(first, first_path.parent)["particles"]]]
+    for k, path in zip((2, 3), SAMPLE_3D_SEEDED[angle]):
+        scene = load_scene(path)
+        assert scene.sample.seed == k and scene.scene.name == f"alumina_{angle}deg_10um_seed{k}"
+        assert without_seed(scene) == without_seed(first)
+        areas.append([p["area_um2"] for p in sample_impacts.load_sample(scene, path.parent)["particles"]])
+    assert all(len(a) == 124 for a in areas)
+    assert areas[0] != areas[1] and areas[0] != areas[2] and areas[1] != areas[2]
 
 
 BASE = """
