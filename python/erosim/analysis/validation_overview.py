@@ -209,8 +209,9 @@ def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tu
 def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str], list[tuple]]:
     ref = sample_reference()
     low, high = ref["crater_depths_um"]
-    records = sorted(records, key=lambda t: -t[1]["alpha_deg"])
-    heads = [f"{rec['alpha_deg']:g} deg" for _, rec in records]
+    records = sorted(records, key=lambda t: (-t[1]["alpha_deg"], t[1].get("seed", 0)))
+    names = [sample_name(rec, records) for _, rec in records]
+    heads = names
     lines = ["## Isolated impacts of the alumina sample", "",
              f"The generated {ref['particles_per_sample']}-particle sample of the 150 um alumina powder on Al6061-T6 "
              "at 117 +- 6 m/s, one particle a target. Mean (standard error of the mean) over the members done; "
@@ -246,30 +247,55 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
               "| wall s a member | " + " | ".join(
                   _num((rec.get("wall_seconds_per_member") or {}).get("mean")) for _, rec in records) + " |",
               ""]
-    for src, rec in records:
+    for (src, rec), name in zip(records, names):
         md = Path(src).with_suffix(".md")
-        lines += [f"{rec['alpha_deg']:g} deg: [{md.name}]({_relative(md, out)}), distributions:", "",
-                  f"![{rec['alpha_deg']:g} deg]({_relative(md.with_suffix('.png'), out)})", ""]
+        lines += [f"{name}: [{md.name}]({_relative(md, out)}), distributions:", "",
+                  f"![{name}]({_relative(md.with_suffix('.png'), out)})", ""]
     goals = []
-    for _, rec in records:
+    for (_, rec), name in zip(records, names):
         if abs(rec["alpha_deg"] - 30.0) < 1e-9:
             for which, depths in (("", None), (f", craters {low:g}-{high:g} um deep", (low, high))):
                 k, n = forward_count(rec, depths)
                 p = binomtest(k, n, REPORTED_FORWARD_AT_30).pvalue if n else None
-                goals.append((f"sample at 30 deg: tumbling forward{which}",
+                goals.append((f"sample at {name}: tumbling forward{which}",
                               f"about {100 * REPORTED_FORWARD_AT_30:.0f} % (reported; verdict: binomial test at "
                               "P = 0.05)", f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g})" if n else "-",
                               f"{100 * REPORTED_FORWARD_AT_30:.0f} %", None if p is None else p >= 0.05))
-    for (_, rec), w in zip(records, within):
-        goals.append((f"sample at {rec['alpha_deg']:g} deg: craters {low:g}-{high:g} um deep", "as measured",
+    for (_, rec), w, name in zip(records, within, names):
+        goals.append((f"sample at {name}: craters {low:g}-{high:g} um deep", "as measured",
                       "-" if w is None else f"{100 * w:.0f} % within", "-", None))
-    spreads = [(rec["alpha_deg"], rec.get("sampling_crater_volume")) for _, rec in records]
-    text = "; ".join(f"{a:g} deg: one sample run, three of {s['size']} would agree within "
-                     f"{s['median_spread_percent']:.0f} % half the time, within {s['tolerance_percent']:g} % in "
-                     f"{100 * s['fraction_within_tolerance']:.0f} % of draws" for a, s in spreads if s)
-    goals.append((f"{ref['samples']} samples: mean crater volumes agree", f"within {100 * SAMPLE_AGREEMENT:g} %",
-                  text or "-", "-", None))
+    for angle in dict.fromkeys(rec["alpha_deg"] for _, rec in records):
+        goals.append(agreement_goal([rec for _, rec in records if rec["alpha_deg"] == angle], int(ref["samples"])))
     return lines, goals
+
+
+def sample_name(record: dict, records: list[tuple[str, dict]]) -> str:
+    """'30 deg', or '30 deg, seed 2' where another record has the same angle."""
+    same = [r for _, r in records if r["alpha_deg"] == record["alpha_deg"]]
+    return f"{record['alpha_deg']:g} deg" + (f", seed {record.get('seed')}" if len(same) > 1 else "")
+
+
+def agreement_goal(samples: list[dict], wanted: int) -> tuple:
+    """The goal that ``wanted`` independent samples of one angle agree in mean crater volume within
+    SAMPLE_AGREEMENT: the spread of their means (largest over smallest less one) where two or more
+    are given, judged once ``wanted`` complete ones are; with one, the bootstrap's figures."""
+    angle = samples[0]["alpha_deg"]
+    goal = (f"{wanted} samples at {angle:g} deg: mean crater volumes agree",
+            f"within {100 * SAMPLE_AGREEMENT:g} % (largest over smallest)")
+    if len(samples) == 1:
+        b = samples[0].get("sampling_crater_volume")
+        text = "-" if not b else (
+            f"one sample run; {wanted} of {b['size']} would agree within {b['median_spread_percent']:.0f} % half the "
+            f"time, within {b['tolerance_percent']:g} % in {100 * b['fraction_within_tolerance']:.0f} % of draws "
+            "(bootstrap)")
+        return (*goal, text, "-", None)
+    means = [r["crater_volume_um3"]["mean"] for r in samples]
+    spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
+    complete = [r for r in samples if r["members"] == r["members_planned"]]
+    text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
+                      for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %")
+    judged = len(complete) == len(samples) and len(samples) >= wanted
+    return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
 
 
 def markdown(reports: list[tuple[str, dict]], records: list[tuple[str, dict]], cases_csv, out,

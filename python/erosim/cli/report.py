@@ -90,9 +90,10 @@ def main(args) -> int:
                 records.append((name, data))
             else:
                 reports.append((name, read_report(name, data)))
-        angles = [rec["alpha_deg"] for _, rec in records]
-        if len(set(angles)) < len(angles):
-            raise ValueError(f"erosim report overview: give one sample record an angle (angles {angles})")
+        samples = [(rec["alpha_deg"], rec.get("seed")) for _, rec in records]
+        if len(set(samples)) < len(samples):
+            raise ValueError(f"erosim report overview: give one record a sample (angle, seed: {samples}); "
+                             "join the shares of one sample first (erosim report sample --join)")
         out = validation_overview.markdown(reports, records, args.cases, args.output, args.title)
         print(f"erosim report: {out}")
         return 0
