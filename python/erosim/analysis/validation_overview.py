@@ -5,7 +5,8 @@ hold its values.
 Its inputs are records other commands wrote, so it runs nothing:
 - ``erosim validate`` reports (single rhomboid impacts). The first one given is the stated rung,
   the one the goals are judged on; all of them make the tables over spacing and dimension.
-- ``erosim report sample`` records (isolated impacts of the alumina sample), one per angle.
+- ``erosim report sample`` records (isolated impacts of the alumina sample), one per sample: an
+  angle and a seed; the samples of one angle (its independent samples) are set side by side.
 The goals and the measured figures come from the data (``rhomboid_impacts_al6061.csv``,
 ``blasting_conditions.toml``); a goal without a record says so rather than going missing."""
 
@@ -66,16 +67,16 @@ def _verdict(ok: bool | None) -> str:
 
 
 def rhomboid_errors(report: dict, reference: dict) -> dict:
-    """erosim's and the reference model's MAPE over the rows the report ran, and the mechanisms."""
+    """erosim's MAPE and mechanisms over the rows the report ran (the rung's summary), with the
+    reference model's MAPE over the same rows."""
+    summary = rung_summary(report, reference)
     rows = [r for r in report["rows"] if not r.get("error")]
-    out = {"rows": len(rows)}
+    out = {"rows": summary["rows"], "mechanisms_right": summary["mechanisms_right"],
+           "mechanisms_judged": summary["mechanisms_measured"]}
     for q, _ in QUANTITIES:
-        out[f"{q}_mape"] = mape([percent_error(r.get(q), r.get(f"measured_{q}")) for r in rows])
+        out[f"{q}_mape"] = summary[f"{q.removesuffix('_um')}_mape_percent"]
         out[f"{q}_mape_reference"] = mape([percent_error(reference.get(r["point"], {}).get(q),
                                                          r.get(f"measured_{q}")) for r in rows])
-    judged = [r for r in rows if r.get("measured_mechanism")]
-    out["mechanisms_right"] = sum(r.get("mechanism") == r["measured_mechanism"] for r in judged)
-    out["mechanisms_judged"] = len(judged)
     return out
 
 
@@ -174,6 +175,7 @@ def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tu
         s = rep.get("settings", {})
         er, rs = rhomboid_errors(rep, reference), rung_summary(rep, reference)
         summaries.append((s.get("spacing_um") or 0.0, src, rep, er, rs))
+
     def order(t):       # the rigid-plastic rung first, then 2D and 3D SPH, each coarse to fine
         s = t[2].get("settings", {})
         return s.get("fidelity", "sph") == "sph", s.get("dimension", 2), -t[0]
@@ -211,7 +213,6 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
     low, high = ref["crater_depths_um"]
     records = sorted(records, key=lambda t: (-t[1]["alpha_deg"], t[1].get("seed", 0)))
     names = [sample_name(rec, records) for _, rec in records]
-    heads = names
     lines = ["## Isolated impacts of the alumina sample", "",
              f"The generated {ref['particles_per_sample']}-particle sample of the 150 um alumina powder on Al6061-T6 "
              "at 117 +- 6 m/s, one particle a target. Mean (standard error of the mean) over the members done; "
@@ -220,7 +221,7 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
                                    for a, errs in REPORTED_SAMPLE_ERRORS.items())
              + " of the measured ones (crater volume, pile-up volume, crater depth, pile-up height); the measured "
              "means are not in the data, so erosim's are read against the measured depth range only.", "",
-             "| quantity | " + " | ".join(heads) + " |", "| --- | " + " | ".join(["---"] * len(records)) + " |"]
+             "| quantity | " + " | ".join(names) + " |", "| --- | " + " | ".join(["---"] * len(records)) + " |"]
     for label, key in SAMPLE_ROWS:
         cells = []
         for _, rec in records:
@@ -285,7 +286,7 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     if len(samples) == 1:
         b = samples[0].get("sampling_crater_volume")
         text = "-" if not b else (
-            f"one sample run; {wanted} of {b['size']} would agree within {b['median_spread_percent']:.0f} % half the "
+            f"one sample run; {wanted} samples of {b['size']} would agree within {b['median_spread_percent']:.0f} % half the "
             f"time, within {b['tolerance_percent']:g} % in {100 * b['fraction_within_tolerance']:.0f} % of draws "
             "(bootstrap)")
         return (*goal, text, "-", None)
