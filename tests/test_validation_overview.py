@@ -155,3 +155,7 @@ def test_a_json_that_is_neither_is_refused_by_name(tmp_path, capsys):
     bad.write_text("[1, 2]")
     assert cli(["report", "overview", str(bad), "-o", str(tmp_path / "v.md")]) != 0
     assert "list.json: not an erosim report" in capsys.readouterr().err
+    old = tmp_path / "old_record.json"
+    old.write_text(json.dumps({"alpha_deg": 90.0, "members": 3}))      # a record without member figures
+    assert cli(["report", "overview", str(old), "-o", str(tmp_path / "v.md")]) != 0
+    assert "old_record.json: neither an erosim validate report" in capsys.readouterr().err

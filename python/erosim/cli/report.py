@@ -88,6 +88,10 @@ def main(args) -> int:
             data = read_json(name)
             if validation_overview.is_sample_record(data):
                 records.append((name, data))
+            elif "rows" not in data:
+                raise ValueError(f"{name}: neither an erosim validate report (no 'rows') nor a sample record of "
+                                 "erosim report sample (no 'member_figures'; records written before they were kept "
+                                 "are not read)")
             else:
                 reports.append((name, read_report(name, data)))
         samples = [(rec["alpha_deg"], rec.get("seed")) for _, rec in records]
