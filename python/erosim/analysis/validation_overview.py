@@ -12,6 +12,7 @@ The goals and the measured figures come from the data (``rhomboid_impacts_al6061
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from scipy.stats import binomtest
@@ -19,7 +20,7 @@ from scipy.stats import binomtest
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
 from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
-                            reference as sample_reference)
+                            reference as sample_reference, tumbling_in_range)
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
 
@@ -45,9 +46,8 @@ def forward_count(record: dict, depths_um: tuple[float, float] | None = None) ->
     """Members tumbling forward and members counted, from the member figures; with ``depths_um``
     only the members whose crater depth lies in that range."""
     rows = [record["member_figures"][str(k)] for k in record["member_ids"]]
-    if depths_um is not None:
-        rows = [r for r in rows if depths_um[0] <= r["depth_um"] <= depths_um[1]]
-    return sum(r.get("tumbling") == "forward" for r in rows), len(rows)
+    counts = tumbling_in_range(rows, *(depths_um or (-math.inf, math.inf)))
+    return counts["forward"], counts["members"]
 
 
 def _num(v) -> str:
@@ -71,8 +71,8 @@ def rhomboid_errors(report: dict, reference: dict) -> dict:
     reference model's MAPE over the same rows."""
     summary = rung_summary(report, reference)
     rows = [r for r in report["rows"] if not r.get("error")]
-    out = {"rows": summary["rows"], "mechanisms_right": summary["mechanisms_right"],
-           "mechanisms_judged": summary["mechanisms_measured"]}
+    out = {"label": summary["label"], "rows": summary["rows"], "cpu_s_total": summary["cpu_s_total"],
+           "mechanisms_right": summary["mechanisms_right"], "mechanisms_judged": summary["mechanisms_measured"]}
     for q, _ in QUANTITIES:
         out[f"{q}_mape"] = summary[f"{q.removesuffix('_um')}_mape_percent"]
         out[f"{q}_mape_reference"] = mape([percent_error(reference.get(r["point"], {}).get(q),
@@ -170,29 +170,26 @@ def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tu
               "| rung | spacing (um) | rows | depth MAPE % | reference % | lip MAPE % | reference % "
               "| mechanisms right | CPU s, rows run |",
               "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    summaries = []
-    for src, rep in reports:
-        s = rep.get("settings", {})
-        er, rs = rhomboid_errors(rep, reference), rung_summary(rep, reference)
-        summaries.append((s.get("spacing_um") or 0.0, src, rep, er, rs))
+    summaries = [((rep.get("settings", {}).get("spacing_um") or 0.0), src, rep, rhomboid_errors(rep, reference))
+                 for src, rep in reports]
 
     def order(t):       # the rigid-plastic rung first, then 2D and 3D SPH, each coarse to fine
         s = t[2].get("settings", {})
         return s.get("fidelity", "sph") == "sph", s.get("dimension", 2), -t[0]
 
-    for spacing, src, rep, er, rs in sorted(summaries, key=order):
-        lines.append(f"| {rs['label']} | {fmt(rep['settings'].get('spacing_um'))} | {er['rows']} | "
+    for spacing, src, rep, er in sorted(summaries, key=order):
+        lines.append(f"| {er['label']} | {fmt(rep['settings'].get('spacing_um'))} | {er['rows']} | "
                      f"{fmt(er['depth_um_mape'], 1)} | {fmt(er['depth_um_mape_reference'], 1)} | "
                      f"{fmt(er['lip_um_mape'], 1)} | {fmt(er['lip_um_mape_reference'], 1)} | "
-                     f"{er['mechanisms_right']} / {er['mechanisms_judged']} | {fmt(rs['cpu_s_total'])} |")
-    spacing_plot = plot_errors_over_spacing([(rs["label"], rep, er) for _, _, rep, er, rs in summaries],
+                     f"{er['mechanisms_right']} / {er['mechanisms_judged']} | {fmt(er['cpu_s_total'])} |")
+    spacing_plot = plot_errors_over_spacing([(er["label"], rep, er) for _, _, rep, er in summaries],
                                             out.with_name(out.stem + "_spacing.png"))
     if spacing_plot is not None:
         lines += ["", f"![errors over spacing]({spacing_plot.name})"]
     pairs = []
-    for _, src, rep, er, _ in summaries:
+    for _, src, rep, er in summaries:
         if rep.get("settings", {}).get("dimension", 2) == 3:
-            twin = counterpart_2d([r for _, _, r, _, _ in summaries], rep)
+            twin = counterpart_2d([r for _, _, r, _ in summaries], rep)
             if twin is not None:
                 points = {r["point"] for r in rep["rows"] if not r.get("error")}
                 same = dict(twin, rows=[r for r in twin["rows"] if r["point"] in points])
