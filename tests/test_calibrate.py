@@ -125,7 +125,7 @@ def test_bad_parameters_bounds_and_rungs_are_named(tmp_path, capsys):
     assert cli(["calibrate", str(RHOMBOID_CASES), "--fit", "D1", "--fidelity", "rigid-plastic", "-o", str(out)]) == 2
     assert "no damage model" in capsys.readouterr().err
     assert cli(["calibrate", str(RHOMBOID_CASES), "--fit", "A", "--rows", "1-5", "--predict", "9", "-o", str(out)]) == 2
-    assert "no point 9" in capsys.readouterr().err
+    assert "--predict '9': 9 not among the points of the CSV (1-8)" in capsys.readouterr().err
     assert cli(["calibrate", str(RHOMBOID_CASES), "--fit", "D1", "--rows", "1-5", "--fidelity", "sph",
                 "-o", str(out)]) == 2
     assert "chip-separation rows and the selected rows have none" in capsys.readouterr().err

@@ -70,11 +70,11 @@ def test_ensemble_runs_resumes_and_reanalyses_only_what_it_must(tmp_path, capsys
 
 def test_members_are_parsed_by_number_and_range_and_a_bad_one_is_named():
     assert ensemble.parse_members("0-3,7, 9", 10) == {0, 1, 2, 3, 7, 9}
-    with pytest.raises(ValueError, match="'10' is outside the members 0-9"):
+    with pytest.raises(ValueError, match="10 not among the members"):
         ensemble.parse_members("2,10", 10)
-    with pytest.raises(ValueError, match="'5-3' is outside"):
+    with pytest.raises(ValueError, match="'5-3' runs backwards"):
         ensemble.parse_members("5-3", 10)
-    with pytest.raises(ValueError, match="'x' is not a member number"):
+    with pytest.raises(ValueError, match="'x' is not a number"):
         ensemble.parse_members("1,x", 10)
 
 
@@ -93,7 +93,7 @@ def test_a_share_of_the_members_runs_and_resume_runs_the_rest(tmp_path, capsys):
     assert set(json.loads((edir / "results.json").read_text())) == {"0", "1", "2"}
     assert (edir / "member-0000" / "summary.json").stat().st_mtime_ns == stamp
     assert cli(["ensemble", "--resume", str(edir), "--members", "3"]) == 2
-    assert "'3' is outside the members 0-2" in capsys.readouterr().err
+    assert "--members '3': 3 not among the members (0-2)" in capsys.readouterr().err
 
 
 def test_ensemble_job_array(tmp_path):
@@ -114,7 +114,7 @@ def test_run_members_is_checked_before_anything_is_created(tmp_path, capsys):
 
     out = tmp_path / "runs"
     assert cli(["run", str(SAMPLE_3D_SCENES[1]), "--members", "100-124", "--out", str(out)]) == 2
-    assert "'100-124' is outside the members 0-123" in capsys.readouterr().err
+    assert "--members '100-124': 124 not among the members (0-123)" in capsys.readouterr().err
     scene = tmp_path / "tiny.toml"
     scene.write_text(TINY)
     assert cli(["run", str(scene), "--members", "0", "--out", str(out)]) == 2

@@ -345,7 +345,7 @@ def test_points_run_only_the_rows_named(tmp_path, monkeypatch, capsys):
     assert "point 1: not run: not among --points" in capsys.readouterr().out
     assert cli(["validate", "rhomboid", str(cases), "--points", "2,9", "-o", str(tmp_path / "x.json"),
                 "--out", str(tmp_path / "runs")]) != 0
-    assert "--points 2,9: 9 not in the case file (its points: 1, 2)" in capsys.readouterr().err
+    assert "--points '2,9': 9 not among the points of the case file (1-2)" in capsys.readouterr().err
     # with --resume, a point named runs again and the other rows are kept
     again = tmp_path / "again.json"
     monkeypatch.setattr(validate, "_run_case", _run_or_fail)       # row 1 now gives 120 um

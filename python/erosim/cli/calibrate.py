@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..calibration.objective import parse_quantities, parse_sigma
 from ..calibration.parameters import PARAMETERS, parse_bounds, parse_fit
+from ..number_lists import parse_number_list
 from ..workflow.rundir import versions, write_json_atomic
 
 
@@ -53,33 +54,13 @@ def add_parser(sub):
     p.add_argument("-o", "--output", required=True, help="fit.toml to write (fit.json beside it)")
 
 
-def parse_points(text: str | None, option: str) -> list[int] | None:
-    """'1-5' / '1,3,6-8' -> [1, ...]."""
+def select_cases(cases: list[dict], text: str | None, option: str) -> list[dict]:
+    """The cases of the points listed in ``text`` ("1-5", "1,3,6-8"), in the order given; every
+    case when text is None."""
     if text is None:
-        return None
-    out = []
-    for part in (w.strip() for w in text.split(",") if w.strip()):
-        try:
-            if "-" in part:
-                a, b = (int(x) for x in part.split("-", 1))
-                if a > b:
-                    raise ValueError
-                out.extend(range(a, b + 1))
-            else:
-                out.append(int(part))
-        except ValueError:
-            raise ValueError(f"{option} {text!r}: expected points like 1-5 or 1,3,6-8") from None
-    return out
-
-
-def _select(cases: list[dict], points: list[int] | None, option: str) -> list[dict]:
-    if points is None:
         return cases
-    have = {int(c["point"]): c for c in cases}
-    missing = [p for p in points if p not in have]
-    if missing:
-        raise ValueError(f"{option}: no point {', '.join(map(str, missing))} in the CSV (it has {sorted(have)})")
-    return [have[p] for p in points]
+    by_point = {int(c["point"]): c for c in cases}
+    return [by_point[p] for p in parse_number_list(text, option, by_point, "points of the CSV")]
 
 
 def parse_synthetic(text: str | None, names: list[str]) -> dict | None:
@@ -120,8 +101,8 @@ def main(args) -> int:
     if not 0 <= args.bootstrap <= 10000:
         raise ValueError(f"--bootstrap {args.bootstrap}: allowed 0..10000")
     cases = read_cases(args.cases)
-    fit_cases = _select(cases, parse_points(args.rows, "--rows"), "--rows")
-    predict_cases = _select(cases, parse_points(args.predict, "--predict"), "--predict") if args.predict else None
+    fit_cases = select_cases(cases, args.rows, "--rows")
+    predict_cases = select_cases(cases, args.predict, "--predict") if args.predict else None
     base_path = material_file(args.base_material, args.materials)
     base = target_material(args.base_material, base_path)
     base_raw = _load(base_path)[args.base_material]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error
+from ..number_lists import parse_number_list
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
 from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
 from ..workflow import single_impact
@@ -57,7 +58,7 @@ def add_parser(sub):
                    help="an earlier report of the same settings: its completed rows are kept, only the others "
                         "(failed, not run, or not in it) run; the new report names which rows came from it")
     p.add_argument("--points", default=None, metavar="LIST",
-                   help="run these points (comma-separated, e.g. 6,7,8), also where --resume has them; the other "
+                   help="run these points (comma-separated numbers and ranges, e.g. 8,6,7 or 1-4), also where --resume has them; the other "
                         "rows are kept from --resume as they are there (complete, failed or still running, with "
                         "their run directories), else reported as not run; 'none' runs no row "
                         "(with --reanalyze: analyse the kept rows again, run nothing); the rows start in the order "
@@ -410,21 +411,12 @@ def resumed_rows(old: dict, report_path: str | Path, settings: dict, cases: list
 
 
 def parse_points(text: str, cases: list[dict]) -> list[int]:
-    """The point numbers of --points in the order given (a repeat dropped), each one a point of the
-    case file; "none" runs no row (with --resume --reanalyze: the kept rows through this version's
-    analysis, nothing run)."""
-    known = sorted(int(c["point"]) for c in cases)
+    """The point numbers of --points ("8,6,7", "1-4,6") in the order given (a repeat dropped),
+    each one a point of the case file; "none" runs no row (with --resume --reanalyze: the kept
+    rows through this version's analysis, nothing run)."""
     if text.strip().lower() == "none":
         return []
-    try:
-        points = list(dict.fromkeys(int(w) for w in text.split(",") if w.strip()))
-    except ValueError:
-        raise ValueError(f"--points {text}: give point numbers separated by commas, e.g. 6,7,8") from None
-    unknown = sorted(set(points) - set(known))
-    if unknown or not points:
-        raise ValueError(f"--points {text}: {', '.join(map(str, unknown)) or 'none given'} not in the case file "
-                         f"(its points: {', '.join(map(str, known))})")
-    return points
+    return parse_number_list(text, "--points", (int(c["point"]) for c in cases), "points of the case file")
 
 
 def reanalysed_row(row: dict, case: dict) -> dict:

@@ -10,12 +10,12 @@ from __future__ import annotations
 import copy
 import itertools
 import json
-import re
 import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ..atomic import remove_stale_temporaries
+from ..number_lists import parse_number_list
 from ..spec.scene import Scene, SceneError
 from . import isolated, single_impact
 from .rundir import new_run_dir, versions, write_json_atomic
@@ -157,18 +157,7 @@ def create(out: str | Path, base: dict, vary: list[tuple[str, list]], members: l
 def parse_members(text: str, n: int) -> set[int]:
     """Members "0-59,70,80-89" of an ensemble of n (0-based, ranges inclusive); a clear error
     names the part out of 0..n-1 or not a number."""
-    out: set[int] = set()
-    for part in str(text).split(","):
-        part = part.strip()
-        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
-        if not m:
-            raise ValueError(f"--members {text!r}: {part!r} is not a member number or a range a-b")
-        a = int(m.group(1))
-        b = int(m.group(2)) if m.group(2) is not None else a
-        if a > b or b >= n:
-            raise ValueError(f"--members {text!r}: {part!r} is outside the members 0-{n - 1}")
-        out.update(range(a, b + 1))
-    return out
+    return set(parse_number_list(text, "--members", range(n), "members"))
 
 
 def run(ensemble_dir: str | Path, workers: int = 1, progress: bool = True, executor: str = "process",
