@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from erosim.analysis.sampling import spread_of_sample_means, standard_error_percent
+from erosim.analysis.sampling import means_differ_p, spread_of_sample_means, standard_error_percent
 
 # Half zeros, half twos: mean 1, population sd 1.  A mean of 400 such members has a standard
 # error of 1 / sqrt(400) = 0.05.
@@ -74,3 +74,30 @@ def test_all_zero_draws_count_as_no_spread_and_a_zero_beside_a_mean_as_infinite(
 def test_bad_arguments_are_named(values, kwargs, expected):
     with pytest.raises(ValueError, match=expected.replace("(", r"\(").replace(")", r"\)")):
         spread_of_sample_means(values, **kwargs)
+
+
+def test_two_means_differ_as_welchs_t_test_says():
+    from scipy.stats import ttest_ind_from_stats
+
+    expected = ttest_ind_from_stats(4741.0, 5160.0, 124, 3970.0, 4100.0, 47, equal_var=False).pvalue
+    assert means_differ_p([4741.0, 3970.0], [5160.0, 4100.0], [124, 47]) == pytest.approx(expected, rel=1e-9)
+    assert means_differ_p([5.0, 5.0, 5.0], [1.0, 2.0, 3.0], [10, 20, 30]) == pytest.approx(1.0)
+
+
+def test_samples_of_one_population_are_told_apart_at_the_stated_rate():
+    """Three samples of unequal size and spread from normal populations of one mean: P < 0.05 in
+    5 % of 4000 draws (binomial sd 0.34 %; allowed 1.5 %, 4.4 sd)."""
+    rng = np.random.default_rng(7)
+    sizes, sds = (12, 30, 124), (1.0, 3.0, 2.0)
+    hits = 0
+    for _ in range(4000):
+        draws = [rng.normal(10.0, s, n) for s, n in zip(sds, sizes)]
+        p = means_differ_p([d.mean() for d in draws], [d.std(ddof=1) for d in draws], sizes)
+        hits += p < 0.05
+    assert hits / 4000 == pytest.approx(0.05, abs=0.015)
+
+
+def test_means_differ_is_undefined_without_two_spread_samples():
+    assert means_differ_p([1.0], [1.0], [10]) is None
+    assert means_differ_p([1.0, 2.0], [1.0, 0.0], [10, 10]) is None
+    assert means_differ_p([1.0, 2.0], [1.0, 1.0], [10, 1]) is None

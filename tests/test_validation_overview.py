@@ -34,7 +34,7 @@ SLICE = {"settings": {**SETTINGS, "dimension": 3, "slice_layers": 4},
                   _row(8, None, None, None, 80.0, None, "chip separation", error="stopped")]}
 
 
-def _record(alpha, forward, members, below=0, above=0, seed=1, crater_mean=5.0, planned=None):
+def _record(alpha, forward, members, below=0, above=0, seed=1, crater_mean=5.0, planned=None, crater_sd=1.0):
     """A sample record of ``members`` members (of ``planned``), ``forward`` of them tumbling forward."""
     # the backward members glance: craters 1 um deep, below the measured 3-37 um
     figures = {str(i): {"tumbling": "forward" if i < forward else "backward", "depth_um": 5.0 if i < forward else 1.0}
@@ -44,7 +44,7 @@ def _record(alpha, forward, members, below=0, above=0, seed=1, crater_mean=5.0, 
             "members": members, "members_planned": planned or members, "below_measured_range": below, "above_measured_range": above,
             "fraction_tumbling_forward": forward / members, "fraction_removing_material": 0.0, "spacing_um": 10.0,
             "wall_seconds_per_member": {"mean": 100.0}, "depth_um": stat,
-            "crater_volume_um3": {**stat, "mean": crater_mean},
+            "crater_volume_um3": {**stat, "mean": crater_mean, "sd": crater_sd},
             "sampling_crater_volume": {"size": members, "median_spread_percent": 20.0, "tolerance_percent": 6.0,
                                        "fraction_within_tolerance": 0.05}}
 
@@ -128,23 +128,26 @@ def test_two_records_of_one_sample_are_refused(tmp_path, cases, capsys):
     assert "give one record a sample" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("means, planned, verdict", [
-    ((100.0, 103.0, 105.0), None, "met"),          # 105 / 100 - 1 = 5.0 %
-    ((100.0, 110.0, 104.0), None, "not met"),      # 10.0 %
-    ((100.0, 103.0, 105.0), 20, "-"),              # samples part way: the spread, no verdict
-    ((100.0, 103.0), None, "-"),                   # two of the three samples
+# sd 1 over 10 members: se 0.32, so 3 apart is beyond sampling noise; sd 10 (se 3.2): within
+@pytest.mark.parametrize("means, planned, sd, verdict, noise", [
+    ((100.0, 103.0, 105.0), None, 1.0, "met", "beyond"),        # 105 / 100 - 1 = 5.0 %
+    ((100.0, 110.0, 104.0), None, 1.0, "not met", "beyond"),    # 10.0 %
+    ((100.0, 103.0, 105.0), 20, 10.0, "-", "within"),           # samples part way: the spread, no verdict
+    ((100.0, 103.0), None, 10.0, "-", "within"),                # two of the three samples
 ])
-def test_independent_samples_are_judged_on_the_spread_of_their_means(tmp_path, cases, means, planned, verdict):
+def test_independent_samples_are_judged_on_the_spread_of_their_means(tmp_path, cases, means, planned, sd, verdict,
+                                                                     noise):
     paths = []
     for seed, mean in enumerate(means, start=1):
         paths.append(tmp_path / f"s{seed}.json")
-        paths[-1].write_text(json.dumps(_record(30.0, 10, 10, seed=seed, crater_mean=mean,
+        paths[-1].write_text(json.dumps(_record(30.0, 10, 10, seed=seed, crater_mean=mean, crater_sd=sd,
                                                 planned=planned if seed == 2 else None)))
     out = tmp_path / "v.md"
     assert cli(["report", "overview", *map(str, paths), "--cases", str(cases), "-o", str(out)]) == 0
     line = next(x for x in out.read_text().splitlines() if x.startswith("| 3 samples at 30 deg"))
     spread = 100 * (max(means) / min(means) - 1)
     assert f"spread {spread:.1f} %" in line and line.endswith(f"| {verdict} |")
+    assert f"{noise} sampling noise (Welch ANOVA, P = " in line
     assert "seed 1: 100.0 um^3 (10 of 10)" in line
     text = out.read_text()
     assert "| quantity | " + " | ".join(f"30 deg, seed {k}" for k in range(1, len(means) + 1)) + " |" in text

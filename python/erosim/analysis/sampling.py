@@ -53,3 +53,24 @@ def spread_of_sample_means(values, samples: int = 3, size: int | None = None, to
             "fraction_within_tolerance": float(np.mean(spread <= tolerance)),
             "size_for_median_within_tolerance": (max(1, math.ceil(size * (median / tolerance) ** 2))
                                                  if math.isfinite(median) else None)}
+
+
+def means_differ_p(means, sds, sizes) -> float | None:
+    """P-value of Welch's one-way ANOVA: how likely means at least this far apart would be if the
+    samples came from one population, their variances allowed to differ (crater volumes of two
+    samples need not spread alike).  From each sample's mean, standard deviation and size, so it
+    works on records without their members; for two samples it is Welch's t-test.  None where it
+    is undefined (fewer than two samples, a sample under two members, or a zero spread)."""
+    m, s, n = (np.asarray(x, dtype=float) for x in (means, sds, sizes))
+    k = len(m)
+    if k < 2 or len(s) != k or len(n) != k or np.any(n < 2) or np.any(s <= 0):
+        return None
+    from scipy.stats import f as f_dist
+
+    w = n / s ** 2
+    mean_w = float(np.sum(w * m) / np.sum(w))
+    between = float(np.sum(w * (m - mean_w) ** 2)) / (k - 1)
+    lam = float(np.sum((1.0 - w / np.sum(w)) ** 2 / (n - 1)))
+    statistic = between / (1.0 + 2.0 * (k - 2) / (k ** 2 - 1) * lam)
+    df2 = (k ** 2 - 1) / (3.0 * lam)
+    return float(f_dist.sf(statistic, k - 1, df2))

@@ -21,6 +21,7 @@ from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
 from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
                             reference as sample_reference, tumbling_in_range)
+from .sampling import means_differ_p
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
 
@@ -276,7 +277,8 @@ def sample_name(record: dict, records: list[tuple[str, dict]]) -> str:
 def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     """The goal that ``wanted`` independent samples of one angle agree in mean crater volume within
     SAMPLE_AGREEMENT: the spread of their means (largest over smallest less one) where two or more
-    are given, judged once ``wanted`` complete ones are; with one, the bootstrap's figures."""
+    are given, judged once ``wanted`` complete ones are, with whether the means differ by more than
+    the members' spread explains (means_differ_p); with one, the bootstrap's figures."""
     angle = samples[0]["alpha_deg"]
     goal = (f"{wanted} samples at {angle:g} deg: mean crater volumes agree",
             f"within {100 * SAMPLE_AGREEMENT:g} % (largest over smallest)")
@@ -290,8 +292,11 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     means = [r["crater_volume_um3"]["mean"] for r in samples]
     spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
     complete = [r for r in samples if r["members"] == r["members_planned"]]
+    stats = [r["crater_volume_um3"] for r in samples]
+    p = means_differ_p(means, [v.get("sd") or 0.0 for v in stats], [v.get("n") or r["members"] for v, r in zip(stats, samples)])
+    noise = "" if p is None else (f"; {'beyond' if p < 0.05 else 'within'} sampling noise (Welch ANOVA, P = {p:.2g})")
     text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
-                      for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %")
+                      for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise)
     judged = len(complete) == len(samples) and len(samples) >= wanted
     return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
 
