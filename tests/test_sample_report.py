@@ -11,12 +11,13 @@ SCENE = {"scene": {"name": "tiny_sample"}, "target": {"spacing_um": 10.0},
          "sample": {"alpha_deg": 30.0, "seed": 7}}
 
 
-def _ensemble(tmp_path, depths):
+def _ensemble(tmp_path, depths, alpha_deg=30.0):
     """One planned member per depth; those given a depth are done (None: not run)."""
     d = tmp_path / "ens"
     d.mkdir(parents=True)
     members = [{"member": k, "kind": "isolated_3d", "variations": {}} for k in range(len(depths))]
-    (d / "plan.json").write_text(json.dumps({"kind": "sample_3d", "scene": SCENE, "members": members}))
+    scene = {**SCENE, "sample": {**SCENE["sample"], "alpha_deg": alpha_deg}}
+    (d / "plan.json").write_text(json.dumps({"kind": "sample_3d", "scene": scene, "members": members}))
     for k, depth in enumerate(depths):
         m = d / f"member-{k:04d}"
         m.mkdir()
@@ -145,3 +146,14 @@ def test_depths_are_counted_against_the_spacing_and_tumbling_within_the_measured
     text = out.read_text()
     assert "Depth against the spacing (10 um): 1 under half a spacing, 2 from half to one, 2 of one or more." in text
     assert "of the 3 craters in the measured range, 3 forward (100 %), 0 backward, 0 none." in text
+
+
+@pytest.mark.parametrize("alpha_deg, normal", [(90.0, True), (30.0, False)])
+def test_at_normal_incidence_forward_and_backward_are_said_to_be_senses_about_y(tmp_path, alpha_deg, normal):
+    """Members 1-3 forward, member 0 backward: 75 % forward either way; at 90 deg the record says
+    that with no travel along the surface the two words only name the sense of the turn."""
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(_ensemble(tmp_path, [5.0, 6.0, 7.0, 8.0], alpha_deg)), "-o", str(out)]) == 0
+    line = next(x for x in out.read_text().splitlines() if x.startswith("- Tumbling"))
+    assert "75 % forward, 25 % backward, 0 % none" in line
+    assert ("only name the sense of the turn about y" in line) is normal

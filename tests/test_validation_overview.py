@@ -115,7 +115,7 @@ def test_the_report_judges_each_goal_from_the_records(tmp_path, cases, capsys):
     # the stated rung's table, the slice against its 2D twin on the slice's one row, both angles
     assert "| 8 | 45 | 51 | 39 | 80 | 88 (10.0) | 120 (50.0) |" in text
     assert "| SPH 3D slice (4 layers), 40 um | 1 | 20.0 / 10.0 | 20.0 / 40.0 |" in text
-    assert "| quantity | 90 deg | 30 deg |" in text and "| tumbling forward | 50 % | 70 % |" in text
+    assert "| quantity | 90 deg | 30 deg |" in text and "| tumbling forward | 50 % (about y: no forward at 90 deg) | 70 % |" in text
     assert (tmp_path / "docs" / "validation_rhomboid.png").is_file()
     assert (tmp_path / "docs" / "validation_spacing.png").is_file()
 

@@ -70,6 +70,12 @@ def figures(ensemble_dir: Path, ref: dict | None = None, join: list[Path] | None
     return _figures(ensemble_dir, *member_summaries(ensemble_dir), ref, join)
 
 
+def is_normal_incidence(alpha_deg: float) -> bool:
+    """True at 90 deg, where a particle has no direction of travel along the surface, so that
+    forward and backward tumbling are only senses about the y axis, not physics."""
+    return abs(float(alpha_deg) - 90.0) < 1e-9
+
+
 def tumbling_in_range(summaries: list[dict], low: float, high: float) -> dict:
     """How the members whose craters lie in the measured depth range tumbled: the sense the
     measurement could have seen, since a crater shallower than ``low`` was not among those measured."""
@@ -236,7 +242,11 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
               f"shallower, {f['above_measured_range']} deeper.",
               f"- Depth against the spacing ({h:g} um): {by_depth['under_half']} under half a spacing, "
               f"{by_depth['half_to_one']} from half to one, {by_depth['one_or_more']} of one or more.",
-              f"- Tumbling: {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
+              ("- Tumbling (at normal incidence there is no direction of travel along the surface: forward and "
+               "backward only name the sense of the turn about y, x-z being the flight plane of oblique "
+               f"impacts): {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
+               if is_normal_incidence(f["alpha_deg"]) else
+               f"- Tumbling: {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none")
               + (f" (reported at 30 deg: about {100 * REPORTED_FORWARD_AT_30:.0f} % forward)"
                  if abs(f["alpha_deg"] - 30.0) < 1e-9 else "")
               + (f"; of the {inside['members']} craters in the measured range, {inside['forward']} forward "

@@ -20,7 +20,7 @@ from scipy.stats import binomtest
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
 from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
-                            reference as sample_reference, tumbling_in_range)
+                            is_normal_incidence, reference as sample_reference, tumbling_in_range)
 from .sampling import means_differ_p
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
@@ -237,6 +237,8 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
                       [r["depth_um"] for r in rec["member_figures"].values()], float(rec["spacing_um"])))
                   for _, rec in records) + " |",
               "| tumbling forward | " + " | ".join(f"{100 * rec['fraction_tumbling_forward']:.0f} %"
+                                                  + (" (about y: no forward at 90 deg)"
+                                                     if is_normal_incidence(rec["alpha_deg"]) else "")
                                                   for _, rec in records) + " |",
               "| removing material | " + " | ".join(f"{100 * rec['fraction_removing_material']:.0f} %"
                                                    for _, rec in records) + " |",
