@@ -157,3 +157,50 @@ def test_at_normal_incidence_forward_and_backward_are_said_to_be_senses_about_y(
     line = next(x for x in out.read_text().splitlines() if x.startswith("- Tumbling"))
     assert "75 % forward, 25 % backward, 0 % none" in line
     assert ("only name the sense of the turn about y" in line) is normal
+
+
+def _tilted_cube_scene(degrees_about_y):
+    """A 40 um cube turned about y: at +30 deg its lowest edge lies at x = 20 (cos 30 - sin 30)
+    = +7.32 um from the centroid (the rotation is active, lab = R v)."""
+    import math
+
+    import numpy as np
+    from erosim.samples.geometry import prism
+    from erosim.spec.isolated import IsolatedImpact, Piece
+
+    verts, faces = prism(np.array([[0.0, 0.0], [40.0, 0.0], [40.0, 40.0], [0.0, 40.0]]), 40.0)
+    half = math.radians(degrees_about_y) / 2
+    spec = IsolatedImpact(pieces=[Piece(vertices_um=np.asarray(verts).tolist(), faces=faces)],
+                          orientation_quaternion=(math.cos(half), 0.0, math.sin(half), 0.0), speed_mps=100.0,
+                          alpha_deg=90.0, spacing_m=5e-6)
+    return {"kind": "isolated_3d", **spec.model_dump()}
+
+
+def test_the_first_contact_is_the_lowest_vertex_and_the_turns_are_counted_against_it(tmp_path):
+    from erosim.analysis.sample_report import first_contact_x_um, turn_against_first_contact
+
+    d = tmp_path / "m"
+    d.mkdir()
+    (d / "scene.json").write_text(json.dumps(_tilted_cube_scene(30.0)))
+    assert first_contact_x_um(d) == pytest.approx(20.0 * (3 ** 0.5 / 2 - 0.5), rel=1e-9)
+    assert first_contact_x_um(tmp_path) is None                       # no scene.json
+    rows = [{"first_contact_x_um": -5.0, "tumbling": "forward"},      # follows
+            {"first_contact_x_um": 5.0, "tumbling": "backward"},      # follows
+            {"first_contact_x_um": 5.0, "tumbling": "forward"},       # against
+            {"first_contact_x_um": -5.0, "tumbling": "none"},         # did not turn
+            {"tumbling": "forward"}]                                  # no figure
+    assert turn_against_first_contact(rows) == {"members": 3, "following": 2, "lowest_vertex_at_plus_x": 2}
+
+
+def test_at_normal_incidence_the_record_counts_turns_that_follow_the_first_contact(tmp_path):
+    """Member 0 turns backward with its lowest vertex at +x, member 1 forward with it at -x:
+    both follow; members 2 and 3 have no scene and are not counted."""
+    d = _ensemble(tmp_path, [5.0, 6.0, 7.0, 8.0], 90.0)
+    (d / "member-0000" / "scene.json").write_text(json.dumps(_tilted_cube_scene(30.0)))
+    (d / "member-0001" / "scene.json").write_text(json.dumps(_tilted_cube_scene(-30.0)))
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(d), "-o", str(out)]) == 0
+    figures = json.loads(out.with_suffix(".json").read_text())
+    assert figures["turn_against_first_contact"] == {"members": 2, "following": 2, "lowest_vertex_at_plus_x": 1}
+    assert figures["member_figures"]["1"]["first_contact_x_um"] == pytest.approx(-7.3205, rel=1e-4)
+    assert "in 2 of the 2 members that turned; 1 lowest vertices lie at +x." in out.read_text()

@@ -126,6 +126,8 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
         "below_measured_range": int((depths < low).sum()), "above_measured_range": int((depths > high).sum()),
         "measured_depth_range_um": [low, high],
         "tumbling_in_measured_range": tumbling_in_range(summaries, low, high),
+        "turn_against_first_contact": (turn_against_first_contact(summaries)
+                                       if is_normal_incidence(own["alpha_deg"]) else None),
         "depth_against_spacing": depth_against_spacing(depths, float(own["spacing_um"])),
         "wall_seconds_per_member": ({"mean": float(np.mean(wall)), "min": float(np.min(wall)),
                                      "max": float(np.max(wall)), "total": float(np.sum(wall))} if wall else None),
@@ -152,8 +154,37 @@ def _member_figures_by_id(ensemble_dir: Path, ids: list[int], summaries: list[di
         row = {key: v for key, v in s.items() if not isinstance(v, (list, dict))}
         if s.get("particle_id") in pieces:
             row["pieces"] = pieces[s["particle_id"]]
+        x = first_contact_x_um(ensemble_dir / f"member-{int(k):04d}")
+        if x is not None:
+            row["first_contact_x_um"] = x
         out[int(k)] = row
     return out
+
+
+def first_contact_x_um(member_dir: Path) -> float | None:
+    """Where the particle first touches, along x from its centroid (um): its lowest vertex at
+    launch, from the member's scene.json; None where the directory holds no isolated impact."""
+    from ..workflow.isolated import load_spec
+
+    try:
+        spec = load_spec(member_dir)
+    except (OSError, ValueError, TypeError):
+        return None
+    v = np.vstack(spec.lab_vertices_m())
+    return float(1e6 * v[np.argmin(v[:, 2]), 0])
+
+
+def turn_against_first_contact(rows: list[dict]) -> dict:
+    """At normal incidence the first contact pushes up at the lowest vertex, so it turns the
+    particle about y: a vertex at -x of the centroid the way called forward, at +x backward (the
+    sense of the spin change, as workflow.isolated measures it).  Counts the members that turned
+    and have the figure, and those whose turn went the first contact's way."""
+    turning = [r for r in rows if r.get("first_contact_x_um") is not None
+               and r.get("tumbling") in ("forward", "backward") and r["first_contact_x_um"] != 0.0]
+    following = sum((r["first_contact_x_um"] < 0.0) == (r["tumbling"] == "forward") for r in turning)
+    return {"members": len(turning), "following": following,
+            "lowest_vertex_at_plus_x": sum(r["first_contact_x_um"] > 0.0 for r in rows
+                                           if r.get("first_contact_x_um") is not None)}
 
 
 JOIN_KEYS = ("scene", "seed", "spacing_um", "alpha_deg", "members_planned")
@@ -236,6 +267,7 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
                          + " | ".join(format_figure(q[k]) for k in ("median", "min", "max")) + f" | {q['n']} |")
     fwd, bwd, none = (100 * f[f"fraction_tumbling_{s}"] for s in ("forward", "backward", "none"))
     by_depth, inside = f["depth_against_spacing"], f["tumbling_in_measured_range"]
+    first = f.get("turn_against_first_contact")
     h = by_depth["spacing_um"]
     lines += ["",
               f"- Measured craters were {low:g}-{high:g} um deep: {f['below_measured_range']} of {n} are "
@@ -251,7 +283,11 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
                  if abs(f["alpha_deg"] - 30.0) < 1e-9 else "")
               + (f"; of the {inside['members']} craters in the measured range, {inside['forward']} forward "
                  f"({100 * inside['forward'] / inside['members']:.0f} %), {inside['backward']} backward, "
-                 f"{inside['none']} none." if inside["members"] else "."),
+                 f"{inside['none']} none" if inside["members"] else "")
+              + (f"; the turn went the way the first contact pushes (the lowest vertex: at -x forward, at +x "
+                 f"backward) in {first['following']} of the {first['members']} members that turned; "
+                 f"{first['lowest_vertex_at_plus_x']} lowest vertices lie at +x."
+                 if first and first["members"] else "."),
               f"- Removing material: {100 * f['fraction_removing_material']:.0f} %; at rest in the crater when "
               f"the run ended: {100 * f['fraction_at_rest']:.0f} %."]
     spread = f["sampling_crater_volume"]
