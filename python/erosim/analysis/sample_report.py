@@ -170,8 +170,7 @@ def first_contact_x_um(member_dir: Path) -> float | None:
         spec = load_spec(member_dir)
     except (OSError, ValueError, TypeError):
         return None
-    v = np.vstack(spec.lab_vertices_m())
-    return float(1e6 * v[np.argmin(v[:, 2]), 0])
+    return float(1e6 * spec.lowest_vertex_m()[0])
 
 
 def turn_against_first_contact(rows: list[dict]) -> dict:
@@ -274,11 +273,11 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
               f"shallower, {f['above_measured_range']} deeper.",
               f"- Depth against the spacing ({h:g} um): {by_depth['under_half']} under half a spacing, "
               f"{by_depth['half_to_one']} from half to one, {by_depth['one_or_more']} of one or more.",
-              ("- Tumbling (at normal incidence there is no direction of travel along the surface: forward and "
-               "backward only name the sense of the turn about y, x-z being the flight plane of oblique "
-               f"impacts): {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
-               if is_normal_incidence(f["alpha_deg"]) else
-               f"- Tumbling: {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none")
+              "- Tumbling"
+              + (" (at normal incidence there is no direction of travel along the surface: forward and "
+                 "backward only name the sense of the turn about y, x-z being the flight plane of oblique "
+                 "impacts)" if is_normal_incidence(f["alpha_deg"]) else "")
+              + f": {fwd:.0f} % forward, {bwd:.0f} % backward, {none:.0f} % none"
               + (f" (reported at 30 deg: about {100 * REPORTED_FORWARD_AT_30:.0f} % forward)"
                  if abs(f["alpha_deg"] - 30.0) < 1e-9 else "")
               + (f"; of the {inside['members']} craters in the measured range, {inside['forward']} forward "

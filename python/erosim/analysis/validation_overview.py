@@ -291,11 +291,12 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
             f"time, within {b['tolerance_percent']:g} % in {100 * b['fraction_within_tolerance']:.0f} % of draws "
             "(bootstrap)")
         return (*goal, text, "-", None)
-    means = [r["crater_volume_um3"]["mean"] for r in samples]
+    stats = [r["crater_volume_um3"] for r in samples]
+    means = [v["mean"] for v in stats]
     spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
     complete = [r for r in samples if r["members"] == r["members_planned"]]
-    stats = [r["crater_volume_um3"] for r in samples]
-    p = means_differ_p(means, [v.get("sd") or 0.0 for v in stats], [v.get("n") or r["members"] for v, r in zip(stats, samples)])
+    p = means_differ_p(means, [v.get("sd") or 0.0 for v in stats],
+                       [v.get("n") or r["members"] for v, r in zip(stats, samples)])
     noise = "" if p is None else (f"; {'beyond' if p < 0.05 else 'within'} sampling noise (Welch ANOVA, P = {p:.2g})")
     text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
                       for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise)

@@ -155,11 +155,16 @@ class IsolatedImpact(TargetPhysics):
 
         return even(sx), even(sy), dx * math.ceil(sz / dx - 1e-9)
 
+    def lowest_vertex_m(self) -> np.ndarray:
+        """The lowest vertex at launch, in the lab frame relative to the centroid: where the
+        particle first touches the target."""
+        v = np.vstack(self.lab_vertices_m())
+        return v[np.argmin(v[:, 2])]
+
     def start_position_m(self) -> np.ndarray:
         """Centroid at launch: the lowest vertex one spacing above the surface, placed so that
         it would reach the surface at the origin."""
-        v = np.vstack(self.lab_vertices_m())
-        low = v[np.argmin(v[:, 2])]
+        low = self.lowest_vertex_m()
         gap = self.spacing_m
         cot = 1.0 / math.tan(math.radians(self.alpha_deg))
         return np.array([-low[0] - gap * cot, -low[1], gap - low[2]])
