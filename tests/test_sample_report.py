@@ -62,6 +62,10 @@ def test_a_sample_part_way_is_recorded_with_its_counts_and_keeps_its_notes(tmp_p
     assert "4 of 6 members done" in text
     assert figures["failed_members"] == {"2": "LAMMPS failed in member-0002: ERROR: energy growth"}
     assert figures["members_not_run"] == 1 and "Stopped with a diagnostic: 1 member (2;" in text
+    # member 5 is the one left to run (member 2 stopped: running it again would stop again)
+    assert figures["members_not_run_ids"] == [5]
+    assert "1 member not run yet (5)" in text and "`erosim run SCENE --members 5` runs them" in text
+    assert "`erosim report sample NEWDIR -o s.md --join s.json` adds them" in text
     assert figures["depth_um"]["mean"] == 14.0 and figures["depth_um"]["median"] == 7.0
     assert figures["below_measured_range"] == 1 and figures["above_measured_range"] == 1
     assert figures["member_ids"] == [0, 1, 3, 4]
@@ -91,13 +95,15 @@ def test_records_of_two_shares_of_one_sample_join_and_another_sample_is_refused(
     b = _ensemble(tmp_path / "b", [None, None, 6.0, 40.0])
     rec_b = tmp_path / "b.md"
     assert cli(["report", "sample", str(b), "-o", str(rec_b)]) == 0
+    assert "2 members not run yet (0-1)" in rec_b.read_text() and "--members 0-1`" in rec_b.read_text()
     import shutil
     shutil.rmtree(b)
     out = tmp_path / "all.md"
     assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(rec_b.with_suffix(".json"))]) == 0
     f = json.loads(out.with_suffix(".json").read_text())
     assert f["member_ids"] == [0, 1, 2, 3] and f["members"] == 4 and f["members_joined"] == 2
-    assert f["depth_um"]["mean"] == 13.0 and f["members_not_run"] == 0
+    assert f["depth_um"]["mean"] == 13.0 and f["members_not_run"] == 0 and f["members_not_run_ids"] == []
+    assert "Unfinished" not in out.read_text()
     assert f["wall_seconds_per_member"]["total"] == 10.0 + 20.0 + 30.0 + 40.0
     assert "all 4 members done (2 of them from the joined records)" in out.read_text()
     # written again over itself: the record joined is named as its own earlier version

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
+from ..number_lists import describe_numbers
 from ..spec.rhomboid import DATA
 from ..workflow.rundir import write_json_atomic
 from ..workflow.sample_impacts import plot_distributions, statistics
@@ -107,6 +108,8 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
     failed = {**{k: v for k, v in joined_failed.items() if int(k) not in rows},
               **_failed_members(Path(ensemble_dir), set(ids))}
     failed = dict(sorted(failed.items(), key=lambda kv: int(kv[0])))
+    # what a later share has to run: planned, neither done nor stopped by a guard
+    not_run = sorted({int(m["member"]) for m in plan["members"]} - set(ids) - {int(k) for k in failed})
     if not summaries:
         raise ValueError(f"{ensemble_dir}: no member has finished yet (no member-*/summary.json)")
     ref = ref or reference()
@@ -120,7 +123,7 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
         "sampling_crater_volume": (spread_of_sample_means(volumes, samples=int(ref.get("samples", 3)),
                                                           size=own["members_planned"], tolerance=SAMPLE_AGREEMENT)
                                    if len(volumes) > 1 else None),
-        "failed_members": failed, "members_not_run": len(plan["members"]) - len(ids) - len(failed),
+        "failed_members": failed, "members_not_run": len(not_run), "members_not_run_ids": not_run,
         **own, "member_ids": ids,
         "joined_from": [Path(p).name for p in (join or [])],
         "below_measured_range": int((depths < low).sum()), "above_measured_range": int((depths > high).sum()),
@@ -318,8 +321,12 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
         lines.append(f"- Stopped with a diagnostic: {k} member{'s' if k != 1 else ''} "
                      f"({', '.join(f['failed_members'])}; the diagnostics in the JSON), left out of the figures.")
     if f["members_not_run"]:
-        lines.append(f"- Unfinished: {f['members_not_run']} members not run yet; `erosim ensemble --resume DIR` goes "
-                     "on, the figures above are over the members done (ids in the JSON).")
+        todo = describe_numbers(f["members_not_run_ids"])
+        lines.append(f"- Unfinished: {f['members_not_run']} member{'s' if f['members_not_run'] != 1 else ''} not "
+                     f"run yet ({todo}); the figures above are over the members done (ids in the JSON).  "
+                     f"`erosim run SCENE --members {todo.replace(' ', '')}` runs them (SCENE: the scene file, "
+                     f"copied into the ensemble directory as scene.toml), and `erosim report sample NEWDIR "
+                     f"-o {output.name} --join {output.with_suffix('.json').name}` adds them to this record.")
     if notes:
         lines += ["", "## Notes", "", *notes]
         f["notes"] = list(notes)
