@@ -254,9 +254,9 @@ def test_sample_members_are_reproducible_and_run_over_mpi_ranks(tmp_path):
     assert stats["members"] == 2 and (dirs[0] / "distributions.png").is_file()
 
 
-def test_erosim_run_of_a_sample_scene_is_recorded_in_the_run_index(tmp_path):
+def test_erosim_run_of_a_sample_scene_is_recorded_in_the_run_index(tmp_path, capsys):
     """`erosim run` on a sample_3d scene adds a "finished" line with the member count to the
-    output root's index.jsonl, as single runs and sequences do."""
+    output root's index.jsonl, as single runs and sequences do, and says which members it ran."""
     from erosim.cli import main as cli
     from erosim.workflow.run_index import latest_status
 
@@ -265,3 +265,4 @@ def test_erosim_run_of_a_sample_scene_is_recorded_in_the_run_index(tmp_path):
     assert cli(["run", str(path), "--out", str(out), "--no-progress"]) == 0
     (entry,) = latest_status(out).values()
     assert entry["status"] == "finished" and entry["members"] == 2 and entry["failed_members"] == 0
+    assert "2 of 2 impact(s) done (members 0-1), 0 failed; mean crater volume" in capsys.readouterr().out

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ..atomic import remove_stale_temporaries
+from ..number_lists import describe_numbers
 from ..partscale.spec import is_partscale_file
 from ..spec.scene import load_scene
 from ..workflow import ensemble, overlapping, sample_impacts, sequence, single_impact
@@ -162,9 +163,11 @@ def _finish_sample(run_dir: Path, workers: int, progress: bool, share: set[int] 
     mean = stats.get("crater_volume_um3", {}).get("mean")
     record(run_dir.parent, run_dir, "finished" if not failed else "failed", members=stats["members"],
            failed_members=len(failed), mean_crater_volume_um3=mean)
-    print(f"{stats['members']} impact(s) done, {len(failed)} failed; mean crater volume "
-          f"{mean if mean is None else round(mean, 1)} um^3, forward tumbling "
-          f"{stats['fraction_tumbling_forward']}; {run_dir / 'statistics.json'}")
+    forward = stats.get("fraction_tumbling_forward")
+    print(f"{stats['members']} of {stats['members_planned']} impact(s) done"
+          + (f" (members {describe_numbers(stats['member_ids'])})" if stats["member_ids"] else "")
+          + f", {len(failed)} failed; mean crater volume {'-' if mean is None else f'{mean:.1f}'} um^3, tumbling "
+          f"forward {'-' if forward is None else f'{100 * forward:.0f} %'}; {run_dir / 'statistics.json'}")
     return 1 if failed else 0
 
 
