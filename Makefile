@@ -152,7 +152,7 @@ VALIDATION_RECORDS ?= docs/validation_rhomboid_2d_20um_exact.json docs/validatio
   docs/validation_rhomboid_slice3d_60um.json docs/validation_rhomboid_full3d_120um.json \
   docs/validation_rhomboid_full3d_60um.json \
   docs/sample_alumina_90deg_10um.json docs/sample_alumina_90deg_10um_seed2.json \
-  docs/sample_alumina_90deg_10um_seed3_partial.json \
+  docs/sample_alumina_90deg_10um_seed3.json \
   docs/sample_alumina_30deg_10um.json
 validation-report: install
 	$(VENV)/bin/erosim report overview $(VALIDATION_RECORDS) -o docs/validation.md
