@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from erosim.analysis.sampling import means_differ_p, spread_of_sample_means, standard_error_percent
+from erosim.analysis.sampling import means_differ_p, pooled_mean, spread_of_sample_means, standard_error_percent
 
 # Half zeros, half twos: mean 1, population sd 1.  A mean of 400 such members has a standard
 # error of 1 / sqrt(400) = 0.05.
@@ -101,3 +101,16 @@ def test_means_differ_is_undefined_without_two_spread_samples():
     assert means_differ_p([1.0], [1.0], [10]) is None
     assert means_differ_p([1.0, 2.0], [1.0, 0.0], [10, 10]) is None
     assert means_differ_p([1.0, 2.0], [1.0, 1.0], [10, 1]) is None
+
+
+def test_the_pooled_mean_is_that_of_all_members_taken_together():
+    """Samples [1, 3], [2, 4, 6] and [10]: together 26 / 6 over six members, the sd and standard
+    error of the six values; a sample of one member has no sd of its own (0 given)."""
+    samples = [[1.0, 3.0], [2.0, 4.0, 6.0], [10.0]]
+    together = np.concatenate(samples)
+    p = pooled_mean([np.mean(x) for x in samples], [np.std(x, ddof=1) if len(x) > 1 else 0.0 for x in samples],
+                    [len(x) for x in samples])
+    assert p["mean"] == pytest.approx(26.0 / 6.0) and p["n"] == 6
+    assert p["sd"] == pytest.approx(np.std(together, ddof=1))
+    assert p["se_percent"] == pytest.approx(100.0 * np.std(together, ddof=1) / math.sqrt(6) / (26.0 / 6.0))
+    assert pooled_mean([], [], []) is None

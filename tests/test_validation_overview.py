@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from erosim.analysis.sample_report import format_figure
 from erosim.analysis.validation_overview import counterpart_2d, forward_count, rhomboid_errors
 from erosim.analysis.validation_report import model_setting, reference_predictions
 from erosim.cli import main as cli
@@ -149,6 +150,8 @@ def test_independent_samples_are_judged_on_the_spread_of_their_means(tmp_path, c
     assert f"spread {spread:.1f} %" in line and line.endswith(f"| {verdict} |")
     assert f"{noise} sampling noise (Welch ANOVA, P = " in line
     assert "seed 1: 100.0 um^3 (10 of 10)" in line
+    # ten members each: the pooled mean is the mean of the means
+    assert f"together: {format_figure(sum(means) / len(means))} um^3 over {10 * len(means)} members (se " in line
     text = out.read_text()
     assert "| quantity | " + " | ".join(f"30 deg, seed {k}" for k in range(1, len(means) + 1)) + " |" in text
 

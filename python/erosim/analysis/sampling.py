@@ -74,3 +74,20 @@ def means_differ_p(means, sds, sizes) -> float | None:
     statistic = between / (1.0 + 2.0 * (k - 2) / (k ** 2 - 1) * lam)
     df2 = (k ** 2 - 1) / (3.0 * lam)
     return float(f_dist.sf(statistic, k - 1, df2))
+
+
+def pooled_mean(means, sds, sizes) -> dict | None:
+    """Mean, sd and standard error (percent of the mean) of the samples taken together, from each
+    sample's mean, standard deviation (ddof 1) and size: what all their members give as one
+    sample, the best estimate once the samples are judged draws of one population.  None
+    without a member."""
+    m, s, n = (np.asarray(x, dtype=float) for x in (means, sds, sizes))
+    total = float(np.sum(n))
+    if len(m) == 0 or total < 1:
+        return None
+    mean = float(np.sum(n * m) / total)
+    # within-sample sums of squares plus the spread of the sample means about the pooled mean
+    squares = float(np.sum((n - 1.0) * s ** 2) + np.sum(n * (m - mean) ** 2))
+    sd = math.sqrt(squares / (total - 1.0)) if total > 1 else 0.0
+    se = 100.0 * sd / math.sqrt(total) / mean if mean > 0 else None
+    return {"mean": mean, "sd": sd, "n": int(total), "se_percent": se}

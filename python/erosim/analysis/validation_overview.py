@@ -21,7 +21,7 @@ from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
 from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
                             is_normal_incidence, reference as sample_reference, tumbling_in_range)
-from .sampling import means_differ_p
+from .sampling import means_differ_p, pooled_mean
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
 
@@ -280,7 +280,8 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     """The goal that ``wanted`` independent samples of one angle agree in mean crater volume within
     SAMPLE_AGREEMENT: the spread of their means (largest over smallest less one) where two or more
     are given, judged once ``wanted`` complete ones are, with whether the means differ by more than
-    the members' spread explains (means_differ_p); with one, the bootstrap's figures."""
+    the members' spread explains (means_differ_p) and their pooled mean; with one, the bootstrap's
+    figures."""
     angle = samples[0]["alpha_deg"]
     goal = (f"{wanted} samples at {angle:g} deg: mean crater volumes agree",
             f"within {100 * SAMPLE_AGREEMENT:g} % (largest over smallest)")
@@ -295,11 +296,15 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     means = [v["mean"] for v in stats]
     spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
     complete = [r for r in samples if r["members"] == r["members_planned"]]
-    p = means_differ_p(means, [v.get("sd") or 0.0 for v in stats],
-                       [v.get("n") or r["members"] for v, r in zip(stats, samples)])
+    sds = [v.get("sd") or 0.0 for v in stats]
+    sizes = [v.get("n") or r["members"] for v, r in zip(stats, samples)]
+    p = means_differ_p(means, sds, sizes)
     noise = "" if p is None else (f"; {'beyond' if p < 0.05 else 'within'} sampling noise (Welch ANOVA, P = {p:.2g})")
+    pooled = pooled_mean(means, sds, sizes)
+    together = ("" if not pooled or pooled["se_percent"] is None else
+                f"; together: {format_figure(pooled['mean'])} um^3 over {pooled['n']} members (se {pooled['se_percent']:.1f} %)")
     text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
-                      for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise)
+                      for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise + together)
     judged = len(complete) == len(samples) and len(samples) >= wanted
     return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
 
