@@ -165,3 +165,15 @@ def test_a_json_that_is_neither_is_refused_by_name(tmp_path, capsys):
     old.write_text(json.dumps({"alpha_deg": 90.0, "members": 3}))      # a record without member figures
     assert cli(["report", "overview", str(old), "-o", str(tmp_path / "v.md")]) != 0
     assert "old_record.json: neither an erosim validate report" in capsys.readouterr().err
+
+
+def test_the_tumbling_of_a_sample_part_way_is_shown_without_a_verdict(tmp_path, cases):
+    """7 of 10 forward, the 10 done of 20 planned: P = 0.0062 as above, but no verdict until the
+    other ten are in."""
+    path = tmp_path / "s30.json"
+    path.write_text(json.dumps(_record(30.0, 7, 10, planned=20)))
+    out = tmp_path / "v.md"
+    assert cli(["report", "overview", str(path), "--cases", str(cases), "-o", str(out)]) == 0
+    line = next(x for x in out.read_text().splitlines() if x.startswith("| sample at 30 deg: tumbling forward |"))
+    assert "7 of 10, 70 % (P = 0.0062; 10 of 20 members done, judged when all are)" in line
+    assert line.endswith("| 96 % | - |")

@@ -258,10 +258,13 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
             for which, depths in (("", None), (f", craters {low:g}-{high:g} um deep", (low, high))):
                 k, n = forward_count(rec, depths)
                 p = binomtest(k, n, REPORTED_FORWARD_AT_30).pvalue if n else None
+                # a sample part way is a figure to watch, judged once all its members are in
+                done = rec["members"] >= rec["members_planned"]
+                partial = "" if done else f"; {rec['members']} of {rec['members_planned']} members done, judged when all are"
                 goals.append((f"sample at {name}: tumbling forward{which}",
                               f"about {100 * REPORTED_FORWARD_AT_30:.0f} % (reported; verdict: binomial test at "
-                              "P = 0.05)", f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g})" if n else "-",
-                              f"{100 * REPORTED_FORWARD_AT_30:.0f} %", None if p is None else p >= 0.05))
+                              "P = 0.05)", f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g}{partial})" if n else "-",
+                              f"{100 * REPORTED_FORWARD_AT_30:.0f} %", None if p is None or not done else p >= 0.05))
     for (_, rec), w, name in zip(records, within, names):
         goals.append((f"sample at {name}: craters {low:g}-{high:g} um deep", "as measured",
                       "-" if w is None else f"{100 * w:.0f} % within", "-", None))
