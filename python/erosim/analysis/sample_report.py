@@ -77,6 +77,11 @@ def is_normal_incidence(alpha_deg: float) -> bool:
     return abs(float(alpha_deg) - 90.0) < 1e-9
 
 
+def is_complete(figures: dict) -> bool:
+    """Whether a sample's figures (or record) cover every member its plan holds."""
+    return figures["members"] == figures["members_planned"]
+
+
 def tumbling_in_range(summaries: list[dict], low: float, high: float) -> dict:
     """How the members whose craters lie in the measured depth range tumbled: the sense the
     measurement could have seen, since a crater shallower than ``low`` was not among those measured."""
@@ -249,7 +254,7 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
     f = _figures(ensemble_dir, plan, ids, summaries, ref, join)
     summaries = [f["member_figures"][str(k)] for k in f["member_ids"]]    # with the joined members
     n, planned = f["members"], f["members_planned"]
-    done = "all" if n == planned else f"{n} of"
+    done = "all" if is_complete(f) else f"{n} of"
     title = title or f"Isolated impacts of the sample at {f['alpha_deg']:g} deg, {f['spacing_um']:g} um"
     low, high = f["measured_depth_range_um"]
     lines = [f"# {title}", "",

@@ -20,7 +20,7 @@ from scipy.stats import binomtest
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
 from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
-                            is_normal_incidence, reference as sample_reference, tumbling_in_range)
+                            is_complete, is_normal_incidence, reference as sample_reference, tumbling_in_range)
 from .sampling import means_differ_p, pooled_mean
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
@@ -255,12 +255,12 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
     goals = []
     for (_, rec), name in zip(records, names):
         if abs(rec["alpha_deg"] - 30.0) < 1e-9:
+            # a sample part way is a figure to watch, judged once all its members are in
+            done = is_complete(rec)
+            partial = "" if done else f"; {rec['members']} of {rec['members_planned']} members done, judged when all are"
             for which, depths in (("", None), (f", craters {low:g}-{high:g} um deep", (low, high))):
                 k, n = forward_count(rec, depths)
                 p = binomtest(k, n, REPORTED_FORWARD_AT_30).pvalue if n else None
-                # a sample part way is a figure to watch, judged once all its members are in
-                done = rec["members"] >= rec["members_planned"]
-                partial = "" if done else f"; {rec['members']} of {rec['members_planned']} members done, judged when all are"
                 goals.append((f"sample at {name}: tumbling forward{which}",
                               f"about {100 * REPORTED_FORWARD_AT_30:.0f} % (reported; verdict: binomial test at "
                               "P = 0.05)", f"{k} of {n}, {100 * k / n:.0f} % (P = {p:.2g}{partial})" if n else "-",
@@ -298,7 +298,6 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     stats = [r["crater_volume_um3"] for r in samples]
     means = [v["mean"] for v in stats]
     spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
-    complete = [r for r in samples if r["members"] == r["members_planned"]]
     sds = [v.get("sd") or 0.0 for v in stats]
     sizes = [v.get("n") or r["members"] for v, r in zip(stats, samples)]
     p = means_differ_p(means, sds, sizes)
@@ -308,7 +307,7 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
                 f"; together: {format_figure(pooled['mean'])} um^3 over {pooled['n']} members (se {pooled['se_percent']:.1f} %)")
     text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
                       for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise + together)
-    judged = len(complete) == len(samples) and len(samples) >= wanted
+    judged = all(is_complete(r) for r in samples) and len(samples) >= wanted
     return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
 
 
