@@ -210,3 +210,45 @@ def test_at_normal_incidence_the_record_counts_turns_that_follow_the_first_conta
     assert figures["turn_against_first_contact"] == {"members": 2, "following": 2, "lowest_vertex_at_plus_x": 1}
     assert figures["member_figures"]["1"]["first_contact_x_um"] == pytest.approx(-7.3205, rel=1e-4)
     assert "in 2 of the 2 members that turned; 1 lowest vertices lie at +x." in out.read_text()
+
+
+def _with(d, k, **extra):
+    """Member k's summary in ensemble d, with the given figures changed."""
+    path = d / f"member-{k:04d}" / "summary.json"
+    path.write_text(json.dumps({**json.loads(path.read_text()), **extra}))
+
+
+def test_tumbling_is_set_against_crater_depth_and_the_two_senses_turns_compared(tmp_path):
+    """Six members at 10 um spacing, 30 deg.  Under 5 um: 2 backward, 4 forward; 5-10 um: 6
+    backward, 8 forward; 10 um or deeper: 15 forward, 40 none, so 1 forward in each band of 2.
+    Backward turns 3 and 5 deg (median 4); forward -6, 8, -10, negative being forward, so 6, -8
+    (against its sense) and 10 in their own sense, median 6; more than one contact
+    episode: backward 2 and 1 (1 of 2), forward 1 and 3 and one without the count (1 of 2)."""
+    d = _ensemble(tmp_path, [2.0, 4.0, 6.0, 8.0, 15.0, 40.0])
+    for k, (sense, turn, episodes) in enumerate([("backward", 3.0, 2), ("forward", -6.0, 1), ("backward", 5.0, 1),
+                                                 ("forward", 8.0, 3), ("forward", -10.0, None),
+                                                 ("none", 0.5, 1)]):
+        _with(d, k, tumbling=sense, rotation_during_impact_deg=turn, contact_episodes=episodes)
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(d), "-o", str(out)]) == 0
+    f = json.loads(out.with_suffix(".json").read_text())
+    one = {"members": 2, "forward": 1, "backward": 1, "none": 0}
+    assert f["tumbling_against_depth"] == {"spacing_um": 10.0, "under_half": one, "half_to_one": one,
+                                           "one_or_more": {"members": 2, "forward": 1, "backward": 0, "none": 1}}
+    assert f["tumbling_senses_compared"] == {
+        "forward": {"members": 3, "median_rotation_during_impact_deg": 6.0, "with_episode_count": 2,
+                    "several_contact_episodes": 1},
+        "backward": {"members": 2, "median_rotation_during_impact_deg": 4.0, "with_episode_count": 2,
+                     "several_contact_episodes": 1}}
+    assert ("- Tumbling forward against crater depth: under 5 um: 1 of 2 (50 %); 5-10 um: 1 of 2 (50 %); "
+            "10 um or deeper: 1 of 2 (50 %).  Median turn during the impact, in the sense tumbled: 4.0 deg "
+            "backward, 6.0 deg forward; more than one contact episode: 1 of 2 backward, 1 of 2 forward.") in out.read_text()
+
+
+def test_at_normal_incidence_tumbling_is_not_set_against_depth(tmp_path):
+    """At 90 deg forward and backward are mirror images: neither figure, nor the line."""
+    out = tmp_path / "s.md"
+    assert cli(["report", "sample", str(_ensemble(tmp_path, [2.0, 6.0, 15.0], alpha_deg=90.0)), "-o", str(out)]) == 0
+    f = json.loads(out.with_suffix(".json").read_text())
+    assert f["tumbling_against_depth"] is None and f["tumbling_senses_compared"] is None
+    assert "against crater depth" not in out.read_text()

@@ -111,6 +111,10 @@ def test_the_report_judges_each_goal_from_the_records(tmp_path, cases, capsys):
     assert "| 7 of 7, 100 % (P = 1) | 96 % | met |" in goals["sample at 30 deg: tumbling forward, craters 3-37 um deep"]
     # 5 um at 10 um spacing: from half to one spacing; 1 um: under half
     assert "| depths under half a spacing / half to one / one or more | 2 / 2 / 0 | 3 / 7 / 0 |" in text
+    # at 30 deg the 3 glancing (1 um) members are backward, the 7 at 5 um forward; none at 90 deg
+    assert ("| tumbling forward by depth: under half a spacing / half to one / one or more | - "
+            "| 0/3 / 7/7 / 0/0 |") in text
+    assert "Tumbling at 30 deg over the" not in text                   # one sample at 30 deg: nothing to pool
     assert "70 % within" in goals["sample at 30 deg: craters 3-37 um deep"]   # 3 of 10 below, by the counts
     assert "overlapping impacts: erosion rate against angle" in goals
     # the stated rung's table, the slice against its 2D twin on the slice's one row, both angles
@@ -177,3 +181,22 @@ def test_the_tumbling_of_a_sample_part_way_is_shown_without_a_verdict(tmp_path, 
     line = next(x for x in out.read_text().splitlines() if x.startswith("| sample at 30 deg: tumbling forward |"))
     assert "7 of 10, 70 % (P = 0.0062; 10 of 20 members done, judged when all are)" in line
     assert line.endswith("| 96 % | - |")
+
+
+def test_the_tumbling_of_the_samples_of_one_angle_is_set_against_depth_together(tmp_path, cases):
+    """Seed 1: 7 of 10 forward, seed 2: 9 of 10, the backward ones 1 um deep, the forward 5 um:
+    0 of 4 forward under 5 um, 16 of 16 at 5-10 um.  Seed 2's members turned 2 deg (backward)
+    and 6 deg forward (-6: negative is forward), seed 1's no figure; seed 2's backward one struck twice."""
+    one, two = _record(30.0, 7, 10, seed=1), _record(30.0, 9, 10, seed=2)
+    for row in two["member_figures"].values():
+        backward = row["tumbling"] == "backward"
+        row.update(rotation_during_impact_deg=2.0 if backward else -6.0, contact_episodes=2 if backward else 1)
+    paths = [tmp_path / "s1.json", tmp_path / "s2.json"]
+    for path, rec in zip(paths, (one, two)):
+        path.write_text(json.dumps(rec))
+    out = tmp_path / "v.md"
+    assert cli(["report", "overview", *map(str, paths), "--cases", str(cases), "-o", str(out)]) == 0
+    assert ("Tumbling at 30 deg over the 2 samples (20 members, 10 um spacing), forward against crater depth: "
+            "under 5 um: 0 of 4 (0 %); 5-10 um: 16 of 16 (100 %); 10 um or deeper: 0 of 0.  Median turn during "
+            "the impact, in the sense tumbled: 2.0 deg backward, 6.0 deg forward; more than one contact episode: "
+            "1 of 1 backward, 0 of 9 forward.") in out.read_text()

@@ -100,6 +100,47 @@ def depth_against_spacing(depths: np.ndarray, spacing_um: float) -> dict:
             "half_to_one": int(((depths >= half) & (depths < one)).sum()), "one_or_more": int((depths >= one).sum())}
 
 
+DEPTH_BANDS = ("under_half", "half_to_one", "one_or_more")
+SENSES = ("forward", "backward", "none")
+
+
+def depth_band(depth_um: float, spacing_um: float) -> str:
+    """Which of DEPTH_BANDS a crater depth falls in (the bands of depth_against_spacing)."""
+    if depth_um < 0.5 * spacing_um:
+        return "under_half"
+    return "half_to_one" if depth_um < spacing_um else "one_or_more"
+
+
+def tumbling_against_depth(rows: list[dict], spacing_um: float) -> dict:
+    """How the members of each depth band (depth_against_spacing's) tumbled: whether the senses
+    the sample misses lie in the shallow craters the spacing resolves least."""
+    out = {"spacing_um": spacing_um}
+    for band in DEPTH_BANDS:
+        inside = [r for r in rows if depth_band(r["depth_um"], spacing_um) == band]
+        out[band] = {"members": len(inside), **{sense: sum(r.get("tumbling") == sense for r in inside)
+                                                for sense in SENSES}}
+    return out
+
+
+def tumbling_senses_compared(rows: list[dict]) -> dict:
+    """For the members tumbling forward and those tumbling backward: how far they turned during
+    the impact, in their own sense (median, deg, over those with the figure) and how many struck in more than one
+    contact episode (of those with the count), to tell a grazing strike from a full one."""
+    out = {}
+    for sense in ("forward", "backward"):
+        inside = [r for r in rows if r.get("tumbling") == sense]
+        # the angle is negative where it turned forward (analysis.tumbling); taken in the member's
+        # own sense, a turn against it (the sense is the impulse's, not the angle's) counts negative
+        turns = [(-1.0 if sense == "forward" else 1.0) * r["rotation_during_impact_deg"] for r in inside
+                 if r.get("rotation_during_impact_deg") is not None]
+        episodes = [r["contact_episodes"] for r in inside if r.get("contact_episodes") is not None]
+        out[sense] = {"members": len(inside),
+                      "median_rotation_during_impact_deg": float(np.median(turns)) if turns else None,
+                      "with_episode_count": len(episodes),
+                      "several_contact_episodes": sum(e > 1 for e in episodes)}
+    return out
+
+
 def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: list[dict], ref: dict | None,
              join: list[Path] | None = None) -> dict:
     scene = plan["scene"]
@@ -137,6 +178,11 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
         "turn_against_first_contact": (turn_against_first_contact(summaries)
                                        if is_normal_incidence(own["alpha_deg"]) else None),
         "depth_against_spacing": depth_against_spacing(depths, float(own["spacing_um"])),
+        # at normal incidence the two senses are mirror images, so nothing to set against depth
+        "tumbling_against_depth": (None if is_normal_incidence(own["alpha_deg"])
+                                   else tumbling_against_depth(summaries, float(own["spacing_um"]))),
+        "tumbling_senses_compared": (None if is_normal_incidence(own["alpha_deg"])
+                                     else tumbling_senses_compared(summaries)),
         "wall_seconds_per_member": ({"mean": float(np.mean(wall)), "min": float(np.min(wall)),
                                      "max": float(np.max(wall)), "total": float(np.sum(wall))} if wall else None),
         "target_particles": {"min": int(min(s["particles"] for s in summaries)),
@@ -240,6 +286,37 @@ def _run_versions(ensemble_dir: Path, ids: list[int]) -> set[str]:
     return out
 
 
+def describe_tumbling_by_depth(bands: dict, senses: dict) -> str:
+    """Tumbling forward in each depth band, then the two senses' turns and contact episodes, in
+    words (of tumbling_against_depth's and tumbling_senses_compared's figures)."""
+    h = bands["spacing_um"]
+    labels = {"under_half": f"under {0.5 * h:g} um", "half_to_one": f"{0.5 * h:g}-{h:g} um",
+              "one_or_more": f"{h:g} um or deeper"}
+
+    def share(b):
+        k, n = bands[b]["forward"], bands[b]["members"]
+        return f"{labels[b]}: {k} of {n}" + (f" ({100 * k / n:.0f} %)" if n else "")
+
+    def turn(sense):
+        m = senses[sense]["median_rotation_during_impact_deg"]
+        return "no figure" if m is None else f"{m:.1f} deg"
+
+    fwd, bwd = senses["forward"], senses["backward"]
+    return ("; ".join(share(b) for b in DEPTH_BANDS) + ".  Median turn during the impact, in the sense "
+            f"tumbled: {turn('backward')} backward, {turn('forward')} forward; more than one contact episode: "
+            f"{bwd['several_contact_episodes']} of {bwd['with_episode_count']} backward, "
+            f"{fwd['several_contact_episodes']} of {fwd['with_episode_count']} forward.")
+
+
+def _tumbling_by_depth_lines(f: dict) -> list[str]:
+    """The Markdown line setting tumbling forward against crater depth; none at normal incidence
+    or in a record written before these figures."""
+    bands, senses = f.get("tumbling_against_depth"), f.get("tumbling_senses_compared")
+    if not bands or not senses:
+        return []
+    return ["- Tumbling forward against crater depth: " + describe_tumbling_by_depth(bands, senses)]
+
+
 def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: list[str] | None = None,
              ref: dict | None = None, join: list[Path] | None = None) -> Path:
     """Write OUTPUT (Markdown), OUTPUT.json (the figures) and OUTPUT.png (the distributions).
@@ -295,6 +372,7 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
                  f"backward) in {first['following']} of the {first['members']} members that turned; "
                  f"{first['lowest_vertex_at_plus_x']} lowest vertices lie at +x."
                  if first and first["members"] else "."),
+              *_tumbling_by_depth_lines(f),
               f"- Removing material: {100 * f['fraction_removing_material']:.0f} %; at rest in the crater when "
               f"the run ended: {100 * f['fraction_at_rest']:.0f} %."]
     spread = f["sampling_crater_volume"]

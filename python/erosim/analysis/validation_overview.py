@@ -19,8 +19,9 @@ from scipy.stats import binomtest
 
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
-from .sample_report import (REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing, format_figure,
-                            is_complete, is_normal_incidence, reference as sample_reference, tumbling_in_range)
+from .sample_report import (DEPTH_BANDS, REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing,
+                            describe_tumbling_by_depth, format_figure, is_complete, is_normal_incidence, reference as sample_reference,
+                            tumbling_against_depth, tumbling_in_range, tumbling_senses_compared)
 from .sampling import means_differ_p, pooled_mean
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
@@ -46,8 +47,7 @@ def is_sample_record(record: dict) -> bool:
 def forward_count(record: dict, depths_um: tuple[float, float] | None = None) -> tuple[int, int]:
     """Members tumbling forward and members counted, from the member figures; with ``depths_um``
     only the members whose crater depth lies in that range."""
-    rows = [record["member_figures"][str(k)] for k in record["member_ids"]]
-    counts = tumbling_in_range(rows, *(depths_um or (-math.inf, math.inf)))
+    counts = tumbling_in_range(member_rows(record), *(depths_um or (-math.inf, math.inf)))
     return counts["forward"], counts["members"]
 
 
@@ -240,6 +240,8 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
                                                   + (" (about y: no forward at 90 deg)"
                                                      if is_normal_incidence(rec["alpha_deg"]) else "")
                                                   for _, rec in records) + " |",
+              "| tumbling forward by depth: under half a spacing / half to one / one or more | " + " | ".join(
+                  _forward_by_depth_cell(rec) for _, rec in records) + " |",
               "| removing material | " + " | ".join(f"{100 * rec['fraction_removing_material']:.0f} %"
                                                    for _, rec in records) + " |",
               "| members done | " + " | ".join(f"{rec['members']} of {rec['members_planned']}"
@@ -248,6 +250,7 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
               "| wall s a member | " + " | ".join(
                   _num((rec.get("wall_seconds_per_member") or {}).get("mean")) for _, rec in records) + " |",
               ""]
+    lines += _pooled_tumbling_lines([rec for _, rec in records])
     for (src, rec), name in zip(records, names):
         md = Path(src).with_suffix(".md")
         lines += [f"{name}: [{md.name}]({_relative(md, out)}), distributions:", "",
@@ -271,6 +274,38 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
     for angle in dict.fromkeys(rec["alpha_deg"] for _, rec in records):
         goals.append(agreement_goal([rec for _, rec in records if rec["alpha_deg"] == angle], int(ref["samples"])))
     return lines, goals
+
+
+def member_rows(record: dict) -> list[dict]:
+    """A sample record's member figures, in member order."""
+    return [record["member_figures"][str(k)] for k in record["member_ids"]]
+
+
+def _forward_by_depth_cell(record: dict) -> str:
+    """'k/n / k/n / k/n': members tumbling forward of those in each depth band; '-' at 90 deg."""
+    if is_normal_incidence(record["alpha_deg"]):
+        return "-"
+    bands = tumbling_against_depth(member_rows(record), float(record["spacing_um"]))
+    return " / ".join(f"{bands[b]['forward']}/{bands[b]['members']}" for b in DEPTH_BANDS)
+
+
+def _pooled_tumbling_lines(records: list[dict]) -> list[str]:
+    """For each oblique angle and spacing with more than one sample: tumbling forward against
+    crater depth over all their members, and the two senses' turns and contact episodes, so
+    that where the backward tumblers lie is read off the samples together."""
+    groups: dict[tuple[float, float], list[dict]] = {}
+    for rec in records:
+        if not is_normal_incidence(rec["alpha_deg"]):
+            groups.setdefault((rec["alpha_deg"], float(rec["spacing_um"])), []).append(rec)
+    lines = []
+    for (angle, h), recs in groups.items():
+        if len(recs) < 2:
+            continue
+        rows = [r for rec in recs for r in member_rows(rec)]
+        text = describe_tumbling_by_depth(tumbling_against_depth(rows, h), tumbling_senses_compared(rows))
+        lines += [f"Tumbling at {angle:g} deg over the {len(recs)} samples ({len(rows)} members, {h:g} um "
+                  f"spacing), forward against crater depth: {text}", ""]
+    return lines
 
 
 def sample_name(record: dict, records: list[tuple[str, dict]]) -> str:
