@@ -154,7 +154,7 @@ VALIDATION_RECORDS ?= docs/validation_rhomboid_2d_20um_exact.json docs/validatio
   docs/sample_alumina_90deg_10um.json docs/sample_alumina_90deg_10um_seed2.json \
   docs/sample_alumina_90deg_10um_seed3.json \
   docs/sample_alumina_30deg_10um.json docs/sample_alumina_30deg_10um_seed2.json \
-  docs/sample_alumina_30deg_10um_seed3_partial.json
+  docs/sample_alumina_30deg_10um_seed3.json
 validation-report: install
 	$(VENV)/bin/erosim report overview $(VALIDATION_RECORDS) -o docs/validation.md
 
