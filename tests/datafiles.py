@@ -21,6 +21,8 @@ ERODENT_BLOCK = WORKFLOWS / "verification" / "in.erodent_block.lmp"
 SAMPLE_3D_SCENES = [WORKFLOWS / "sample_3d" / f"alumina_{a}deg{s}.toml" for a in (90, 30) for s in ("", "_10um")]
 # the second and third independent samples of the 10 um scenes (seeds 2 and 3)
 SAMPLE_3D_SEEDED = {a: [WORKFLOWS / "sample_3d" / f"alumina_{a}deg_10um_seed{k}.toml" for k in (2, 3)] for a in (90, 30)}
+# the third 30 deg sample at the reference's 5 um, for shares set beside the 10 um record
+SAMPLE_3D_5UM_SEED3 = WORKFLOWS / "sample_3d" / "alumina_30deg_5um_seed3.toml"
 # the reference's erosion-rate scenes: four angles, and 30 deg without thermal softening
 OVERLAPPING_3D_SCENES = [WORKFLOWS / "overlapping_3d" / f"alumina_{a}deg.toml" for a in (15, 30, 45, 60)]
 OVERLAPPING_3D_NO_THERMAL = WORKFLOWS / "overlapping_3d" / "alumina_30deg_no_thermal.toml"

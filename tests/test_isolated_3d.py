@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from datafiles import SAMPLE_3D_SCENES, SAMPLE_3D_SEEDED
+from datafiles import SAMPLE_3D_5UM_SEED3, SAMPLE_3D_SCENES, SAMPLE_3D_SEEDED
 from erosim.samples.sample_file import spheres
 from erosim.samples.shapes import prism
 from erosim.spec.isolated import IsolatedImpact, Piece, pieces_centroid
@@ -188,6 +188,24 @@ def test_the_independent_samples_differ_from_the_first_in_their_seed_alone(angle
         areas.append([p["area_um2"] for p in sample_impacts.load_sample(scene, path.parent)["particles"]])
     assert all(len(a) == 124 for a in areas)
     assert areas[0] != areas[1] and areas[0] != areas[2] and areas[1] != areas[2]
+
+
+def test_the_5um_scene_of_the_third_30deg_sample_differs_in_its_spacing_alone():
+    """Its members are those of the 10 um seed-3 record at half the spacing: the same scene but for
+    name, description and spacing, and the same particles and speeds, member by member."""
+    coarse_path = SAMPLE_3D_SEEDED[30][1]
+    coarse, fine = load_scene(coarse_path), load_scene(SAMPLE_3D_5UM_SEED3)
+    assert (coarse.target.spacing_um, fine.target.spacing_um) == (10.0, 5.0)
+
+    def without_spacing(scene):
+        d = scene.model_dump()
+        d["scene"].pop("name"), d["scene"].pop("description")
+        d["target"].pop("spacing_um")
+        return d
+
+    assert without_spacing(fine) == without_spacing(coarse)
+    assert (sample_impacts.load_sample(fine, SAMPLE_3D_5UM_SEED3.parent)
+            == sample_impacts.load_sample(coarse, coarse_path.parent))
 
 
 BASE = """

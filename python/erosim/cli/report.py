@@ -11,6 +11,10 @@ the measured figures, with its distributions and a JSON of the figures and of ev
 ``--join`` adds the members of earlier records of other shares of the same sample (run as
 ``--members`` shares in other jobs or sessions).
 
+``erosim report spacing COARSE.json FINE.json -o docs/NAME.md``: the members two sample records of
+one sample share, run at two spacings, side by side (what the finer spacing changes, impact by
+impact, where a whole sample at it costs too much).
+
 ``erosim report overview REPORT.json ... RECORD.json ... -o docs/validation.md``: the validation
 report, one page over the records kept in docs/: each goal of the validation against erosim's
 figure (and the reference model's), the rhomboid rows of the first validate report given, the
@@ -21,20 +25,21 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..analysis import fidelity_table, sample_report, validation_overview
+from ..analysis import fidelity_table, sample_report, spacing_compared, validation_overview
 from ..analysis.validation_report import markdown
 from ..spec.rhomboid import RHOMBOID_CASES
 
 
 def add_parser(sub):
     p = sub.add_parser("report", help="write a Markdown report from validation reports or a sample ensemble")
-    p.add_argument("kind", choices=["validation", "fidelity", "sample", "overview"],
+    p.add_argument("kind", choices=["validation", "fidelity", "sample", "spacing", "overview"],
                    help="validation: one report in detail; fidelity: several rungs side by side; "
-                        "sample: a sample_3d ensemble directory; overview: the validation report over "
+                        "sample: a sample_3d ensemble directory; spacing: two sample records of one sample at two "
+                        "spacings, member by member; overview: the validation report over "
                         "validate reports (the first is the stated rung) and sample records")
     p.add_argument("report", nargs="+",
                    help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory; "
-                        "overview: validate reports and the JSON of sample records, in any mix)")
+                        "spacing: two sample records (their JSON); overview: validate reports and the JSON of sample records, in any mix)")
     p.add_argument("--notes", help="sample: a Markdown file whose lines go under Notes (default: keep the earlier ones)")
     p.add_argument("--join", action="append", default=[],
                    help="sample: an earlier record (its JSON) of another share of the same sample, whose members "
@@ -80,6 +85,12 @@ def main(args) -> int:
             notes = Path(args.notes).read_text().rstrip("\n").splitlines()
         out = sample_report.markdown(Path(args.report[0]), Path(args.output), args.title, notes,
                                      join=[Path(p) for p in args.join])
+        print(f"erosim report: {out}")
+        return 0
+    if args.kind == "spacing":
+        if len(args.report) != 2:
+            raise ValueError(f"erosim report spacing: give two sample records (got {len(args.report)})")
+        out = spacing_compared.markdown(Path(args.report[0]), Path(args.report[1]), Path(args.output), args.title)
         print(f"erosim report: {out}")
         return 0
     if args.kind == "overview":
