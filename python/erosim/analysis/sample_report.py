@@ -82,6 +82,11 @@ def is_complete(figures: dict) -> bool:
     return figures["members"] == figures["members_planned"]
 
 
+def member_rows(record: dict) -> list[dict]:
+    """A record's (or figures') member figures, in member order."""
+    return [record["member_figures"][str(k)] for k in record["member_ids"]]
+
+
 def tumbling_in_range(summaries: list[dict], low: float, high: float) -> dict:
     """How the members whose craters lie in the measured depth range tumbled: the sense the
     measurement could have seen, since a crater shallower than ``low`` was not among those measured."""
@@ -329,7 +334,7 @@ def markdown(ensemble_dir: Path, output: Path, title: str | None = None, notes: 
     ref = ref or reference()
     plan, ids, summaries = member_summaries(ensemble_dir)
     f = _figures(ensemble_dir, plan, ids, summaries, ref, join)
-    summaries = [f["member_figures"][str(k)] for k in f["member_ids"]]    # with the joined members
+    summaries = member_rows(f)    # with the joined members
     n, planned = f["members"], f["members_planned"]
     done = "all" if is_complete(f) else f"{n} of"
     title = title or f"Isolated impacts of the sample at {f['alpha_deg']:g} deg, {f['spacing_um']:g} um"

@@ -20,8 +20,9 @@ from scipy.stats import binomtest
 from ..atomic import write_text_atomic
 from .fidelity_table import rung_label, rung_summary
 from .sample_report import (DEPTH_BANDS, REPORTED_FORWARD_AT_30, SAMPLE_AGREEMENT, depth_against_spacing,
-                            describe_tumbling_by_depth, format_figure, is_complete, is_normal_incidence, reference as sample_reference,
-                            tumbling_against_depth, tumbling_in_range, tumbling_senses_compared)
+                            describe_tumbling_by_depth, format_figure, is_complete, is_normal_incidence, member_rows,
+                            reference as sample_reference, tumbling_against_depth, tumbling_in_range,
+                            tumbling_senses_compared)
 from .sampling import means_differ_p, pooled_mean
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
@@ -274,11 +275,6 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
     for angle in dict.fromkeys(rec["alpha_deg"] for _, rec in records):
         goals.append(agreement_goal([rec for _, rec in records if rec["alpha_deg"] == angle], int(ref["samples"])))
     return lines, goals
-
-
-def member_rows(record: dict) -> list[dict]:
-    """A sample record's member figures, in member order."""
-    return [record["member_figures"][str(k)] for k in record["member_ids"]]
 
 
 def _forward_by_depth_cell(record: dict) -> str:

@@ -90,7 +90,13 @@ def main(args) -> int:
     if args.kind == "spacing":
         if len(args.report) != 2:
             raise ValueError(f"erosim report spacing: give two sample records (got {len(args.report)})")
-        out = spacing_compared.markdown(Path(args.report[0]), Path(args.report[1]), Path(args.output), args.title)
+        records = []
+        for name in args.report:
+            data = read_json(name)
+            if not validation_overview.is_sample_record(data):
+                raise ValueError(f"{name}: not a sample record of erosim report sample (no 'member_figures')")
+            records.append((Path(name).name, data))
+        out = spacing_compared.markdown(*records, Path(args.output), args.title)
         print(f"erosim report: {out}")
         return 0
     if args.kind == "overview":
