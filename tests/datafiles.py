@@ -21,8 +21,15 @@ ERODENT_BLOCK = WORKFLOWS / "verification" / "in.erodent_block.lmp"
 SAMPLE_3D_SCENES = [WORKFLOWS / "sample_3d" / f"alumina_{a}deg{s}.toml" for a in (90, 30) for s in ("", "_10um")]
 # the second and third independent samples of the 10 um scenes (seeds 2 and 3)
 SAMPLE_3D_SEEDED = {a: [WORKFLOWS / "sample_3d" / f"alumina_{a}deg_10um_seed{k}.toml" for k in (2, 3)] for a in (90, 30)}
-# the third 30 deg sample at the reference's 5 um, for shares set beside the 10 um record
-SAMPLE_3D_5UM_SEED3 = WORKFLOWS / "sample_3d" / "alumina_30deg_5um_seed3.toml"
+# the three 30 deg samples at the reference's 5 um (seed 1: the original scene), for shares set
+# beside the 10 um records, and the 10 um scene of each
+SAMPLE_3D_5UM = {1: WORKFLOWS / "sample_3d" / "alumina_30deg.toml",
+                 **{k: WORKFLOWS / "sample_3d" / f"alumina_30deg_5um_seed{k}.toml" for k in (2, 3)}}
+SAMPLE_3D_10UM_30DEG = {1: WORKFLOWS / "sample_3d" / "alumina_30deg_10um.toml",
+                        **{k: WORKFLOWS / "sample_3d" / f"alumina_30deg_10um_seed{k}.toml" for k in (2, 3)}}
+# the 30 deg validation records of the three seeds (docs/): the particles each member struck
+DOCS = ROOT / "docs"
+SAMPLE_RECORDS_30DEG = {k: DOCS / f"sample_alumina_30deg_10um{'' if k == 1 else f'_seed{k}'}.json" for k in (1, 2, 3)}
 # the reference's erosion-rate scenes: four angles, and 30 deg without thermal softening
 OVERLAPPING_3D_SCENES = [WORKFLOWS / "overlapping_3d" / f"alumina_{a}deg.toml" for a in (15, 30, 45, 60)]
 OVERLAPPING_3D_NO_THERMAL = WORKFLOWS / "overlapping_3d" / "alumina_30deg_no_thermal.toml"

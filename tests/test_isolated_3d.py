@@ -5,11 +5,12 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from datafiles import SAMPLE_3D_5UM_SEED3, SAMPLE_3D_SCENES, SAMPLE_3D_SEEDED
+from datafiles import SAMPLE_3D_5UM, SAMPLE_3D_10UM_30DEG, SAMPLE_3D_SCENES, SAMPLE_3D_SEEDED
 from erosim.samples.sample_file import spheres
 from erosim.samples.shapes import prism
 from erosim.spec.isolated import IsolatedImpact, Piece, pieces_centroid
@@ -190,11 +191,13 @@ def test_the_independent_samples_differ_from_the_first_in_their_seed_alone(angle
     assert areas[0] != areas[1] and areas[0] != areas[2] and areas[1] != areas[2]
 
 
-def test_the_5um_scene_of_the_third_30deg_sample_differs_in_its_spacing_alone():
-    """Its members are those of the 10 um seed-3 record at half the spacing: the same scene but for
-    name, description and spacing, and the same particles and speeds, member by member."""
-    coarse_path = SAMPLE_3D_SEEDED[30][1]
-    coarse, fine = load_scene(coarse_path), load_scene(SAMPLE_3D_5UM_SEED3)
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_5um_scene_of_each_30deg_sample_differs_in_its_spacing_alone(seed):
+    """Its members are those of the 10 um record of its seed at half the spacing: the same scene but
+    for name, description and spacing, and the same particles and speeds, member by member."""
+    coarse_path, fine_path = SAMPLE_3D_10UM_30DEG[seed], SAMPLE_3D_5UM[seed]
+    coarse, fine = load_scene(coarse_path), load_scene(fine_path)
+    assert coarse.sample.seed == fine.sample.seed == seed
     assert (coarse.target.spacing_um, fine.target.spacing_um) == (10.0, 5.0)
 
     def without_spacing(scene):
@@ -204,7 +207,7 @@ def test_the_5um_scene_of_the_third_30deg_sample_differs_in_its_spacing_alone():
         return d
 
     assert without_spacing(fine) == without_spacing(coarse)
-    assert (sample_impacts.load_sample(fine, SAMPLE_3D_5UM_SEED3.parent)
+    assert (sample_impacts.load_sample(fine, fine_path.parent)
             == sample_impacts.load_sample(coarse, coarse_path.parent))
 
 
@@ -228,10 +231,24 @@ speed_mps = 117.0
     (3, 'source = "file"', "needs sample.file"),
     (3, 'material = "unobtainium"', "unobtainium"),
     (3, "alpha_deg = 0.0", "sample.alpha_deg"),
+    (3, 'source = "file"\nfile = "s.json"\nstratified = true', "sample.stratified applies to generated samples"),
 ])
 def test_bad_sample_scenes_name_the_item(dim, extra, expected):
     with pytest.raises(SceneError, match=expected):
         parse_scene(BASE.format(dim=dim, extra=extra))
+
+
+def test_a_stratified_scene_generates_its_sample_stratified():
+    """sample.stratified reaches the generator: the scene's particles are those of
+    powder.generate(..., stratified=True) for its seed, and differ from the default draw."""
+    from erosim.samples import powder
+
+    stratified = parse_scene(BASE.format(dim=3, extra="seed = 3\nstratified = true"))
+    default = parse_scene(BASE.format(dim=3, extra="seed = 3"))
+    got = sample_impacts.load_sample(stratified, Path("."))
+    assert got["stratified"] is True
+    assert got == powder.generate(2, 3, density=3800.0, stratified=True)
+    assert got["particles"] != sample_impacts.load_sample(default, Path("."))["particles"]
 
 
 def _tiny_sample_scene(tmp_path):

@@ -146,3 +146,80 @@ def test_a_sample_runs_as_fix_erodent_bodies_with_its_masses(lammps, tmp_path):
     for k, m in enumerate(masses):
         ke = np.loadtxt(run / f"t{k}.txt", ndmin=2)[0, 19]
         assert ke == pytest.approx(0.5 * m * 10.0**2, rel=1e-9)
+
+
+def test_the_powders_mean_particle_mass_is_its_density_area_and_thickness(sample_1000):
+    """3800 kg/m^3 x 29 591 um^2 x 44 um = 4.948e-9 kg (area and thickness are uncorrelated in the
+    measured powder); 1000 generated particles have that mean mass within 3 standard errors."""
+    stats = powder.PowderStats.from_toml(datafiles.POWDER)
+    mean = powder.mean_particle_mass_kg(stats, 3800.0)
+    assert mean == pytest.approx(3800.0 * 29591.0 * 44.0e-18, rel=1e-12)
+    masses = np.array([p["mass_kg"] for p in sample_1000["particles"]])
+    assert abs(masses.mean() - mean) < 3 * masses.std(ddof=1) / math.sqrt(len(masses))
+
+
+def test_stratified_lognormal_puts_one_draw_in_each_nth_of_the_distribution():
+    """n = 50: the lognormal CDF of the sorted draws, times n, floors to 0, 1, ..., 49."""
+    from scipy.stats import lognorm
+
+    t = powder.stratified_lognormal(np.random.default_rng(5), 50, 3.65, 0.51)
+    strata = np.floor(50 * lognorm.cdf(np.sort(t), 0.51, scale=math.exp(3.65))).astype(int)
+    assert strata.tolist() == list(range(50))
+    # the order is random: not sorted either way
+    assert not (np.all(np.diff(t) > 0) or np.all(np.diff(t) < 0))
+
+
+def test_systematic_picks_fall_one_in_each_kth_of_the_weighted_areas():
+    """A pool of areas 1..1000 in shuffled order, equal weights, 10 picks: one in each block of 100.
+    Weights 3 on the upper half: it holds three quarters of the weight, so 7 or 8 of 10 picks."""
+    rng = np.random.default_rng(1)
+    areas = rng.permutation(np.arange(1.0, 1001.0))
+    members = np.arange(1000)
+    picks = powder._pick(rng, members, np.ones(1000), 10, areas, stratified=True)
+    assert sorted((areas[picks] - 1) // 100) == list(range(10))
+    heavy = np.where(areas > 500, 3.0, 1.0)
+    upper = sum(areas[powder._pick(rng, members, heavy, 10, areas, stratified=True)] > 500)
+    assert upper in (7, 8)
+
+
+def test_an_uncorrelated_order_keeps_the_thicknesses_and_pairs_them_within_a_quarter_sd():
+    rng = np.random.default_rng(4)
+    areas, thick = rng.lognormal(10.0, 0.4, 124), rng.lognormal(3.7, 0.5, 124)
+    out = powder.uncorrelated_order(rng, areas, thick)
+    assert sorted(out) == sorted(thick)
+    assert abs(np.corrcoef(areas, out)[0, 1]) <= 0.25 / math.sqrt(123)
+
+
+def test_stratified_samples_hold_the_powders_mean_mass_closer_than_independent_draws():
+    """Seeds 1-8 of 124 particles: drawn independently, the mean mass falls about 7 % (sd) about
+    the powder's (0.69 / sqrt(124) = 6.2 % expected); stratified, under 2.5 % and under half of that,
+    while the areas and thicknesses still follow the measured means and the seed is recorded."""
+    stats = powder.PowderStats.from_toml(datafiles.POWDER)
+    mean = powder.mean_particle_mass_kg(stats)
+    off = {False: [], True: []}
+    pooled = []
+    for stratified in off:
+        for seed in range(1, 9):
+            sample = powder.generate(124, seed, stats, stratified=stratified)
+            assert sample["stratified"] is stratified and len(sample["particles"]) == 124
+            off[stratified].append(np.mean([p["mass_kg"] for p in sample["particles"]]) / mean - 1.0)
+            if stratified:
+                pooled.extend(sample["particles"])
+    independent, stratified = np.std(off[False], ddof=1), np.std(off[True], ddof=1)
+    assert independent > 0.04 and stratified < 0.025 and stratified < 0.5 * independent
+    got = powder.measured_statistics({"particles": pooled})
+    assert got["area_um2"]["mean"] == pytest.approx(stats.area_mean, rel=0.03)
+    assert got["thickness_um"]["mean"] == pytest.approx(stats.thickness_mean, rel=0.02)
+    assert got["thickness_um"]["sd"] == pytest.approx(stats.thickness_sd, rel=0.10)
+
+
+def test_the_default_draws_the_particles_of_the_validation_records():
+    """Seeds 1-3 without stratification give, particle by particle, the masses the 30 deg records in
+    docs/ were run with: the option leaves the recorded samples reproducible."""
+    for seed, path in datafiles.SAMPLE_RECORDS_30DEG.items():
+        record = json.loads(path.read_text())
+        assert record["seed"] == seed
+        masses = {p["id"]: p["mass_kg"] for p in powder.generate(124, seed)["particles"]}
+        rows = record["member_figures"].values()
+        assert len(rows) == 124
+        assert all(r["erodent_mass_kg"] == pytest.approx(masses[r["particle_id"]], rel=1e-9) for r in rows)

@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from erosim.analysis.sampling import means_differ_p, pooled_mean, spread_of_sample_means, standard_error_percent
+from erosim.analysis.sampling import (means_differ_p, pooled_mean, ratio_estimate, spread_of_sample_means,
+                                     standard_error_percent)
 
 # Half zeros, half twos: mean 1, population sd 1.  A mean of 400 such members has a standard
 # error of 1 / sqrt(400) = 0.05.
@@ -114,3 +115,64 @@ def test_the_pooled_mean_is_that_of_all_members_taken_together():
     assert p["sd"] == pytest.approx(np.std(together, ddof=1))
     assert p["se_percent"] == pytest.approx(100.0 * np.std(together, ddof=1) / math.sqrt(6) / (26.0 / 6.0))
     assert pooled_mean([], [], []) is None
+
+
+def test_the_ratio_estimate_by_hand():
+    """Values 2, 4, 9 against auxiliary 1, 2, 3 of known mean 2.5: ratio 15 / 6 = 2.5, estimate
+    6.25; residuals -0.5, -1, 1.5 (squares 3.5), se sqrt(3.5 / (3 x 2)) = 0.764, 12.2 % of 6.25."""
+    r = ratio_estimate([2.0, 4.0, 9.0], [1.0, 2.0, 3.0], 2.5)
+    assert r["ratio"] == pytest.approx(2.5) and r["mean"] == pytest.approx(6.25) and r["n"] == 3
+    assert r["se_percent"] == pytest.approx(100 * math.sqrt(3.5 / 6.0) / 6.25, rel=1e-12)
+    assert r["auxiliary_sample_mean"] == pytest.approx(2.0) and r["auxiliary_mean"] == 2.5
+
+
+def test_values_in_proportion_to_the_auxiliary_leave_the_ratio_estimate_no_spread():
+    """Volumes of exactly three times the mass: every sample's ratio estimate is three times the
+    known mean, however its masses fell, while the plain means spread with the masses drawn."""
+    masses = np.random.default_rng(2).lognormal(0.0, 0.6, 60)
+    r = ratio_estimate(3.0 * masses, masses, 1.2)
+    assert r["mean"] == pytest.approx(3.6, rel=1e-12) and r["se_percent"] == pytest.approx(0.0, abs=1e-9)
+    ratio = spread_of_sample_means(3.0 * masses, auxiliary=masses)
+    plain = spread_of_sample_means(3.0 * masses)
+    assert ratio["estimate"] == "ratio" and plain["estimate"] == "mean"
+    assert ratio["median_spread_percent"] == pytest.approx(0.0, abs=1e-9) and ratio["fraction_within_tolerance"] == 1.0
+    assert plain["median_spread_percent"] > 5.0
+
+
+def test_the_ratio_estimates_standard_error_is_the_spread_of_its_estimates():
+    """Masses lognormal (sigma 0.6, mean exp(0.18)), values the mass times 1 + 0.3 N(0, 1): over
+    3000 samples of 124, the estimates centre on the true mean exp(0.18) within 3 of their
+    standard errors, their sd is the mean of the formula's standard error within 8 % (the
+    formula is first order in 1/n; the sd of 3000 draws is known to 1.3 %), and it is about half
+    the sd of the plain means (residual variance 0.09 E[x^2] against the values' 0.57 mu^2)."""
+    rng = np.random.default_rng(11)
+    truth = math.exp(0.18)
+    estimates, ses, plain = [], [], []
+    for _ in range(3000):
+        x = rng.lognormal(0.0, 0.6, 124)
+        # |.| for the one draw in 2500 below zero, which moves the mean by about 1e-5
+        v = np.abs(x * (1.0 + 0.3 * rng.standard_normal(124)))
+        r = ratio_estimate(v, x, truth)
+        estimates.append(r["mean"])
+        ses.append(r["se_percent"] * r["mean"] / 100.0)
+        plain.append(v.mean())
+    sd = np.std(estimates, ddof=1)
+    assert np.mean(estimates) == pytest.approx(truth, abs=3 * sd / math.sqrt(3000))
+    assert sd == pytest.approx(np.mean(ses), rel=0.08)
+    assert sd < 0.6 * np.std(plain, ddof=1)
+
+
+@pytest.mark.parametrize("values, auxiliary, mean, expected", [
+    ([1.0, 2.0], [1.0], 1.0, "auxiliary has 1 values for 2 values"),
+    ([1.0, 2.0], [1.0, 0.0], 1.0, "auxiliary values must be finite and positive"),
+    ([1.0, 2.0], [1.0, float("nan")], 1.0, "auxiliary values must be finite and positive"),
+    ([1.0, 2.0], [1.0, 2.0], 0.0, "auxiliary_mean = 0.0, must be finite and positive"),
+    ([1.0], [1.0], 1.0, "needs at least two values"),
+    ([1.0, -1.0], [1.0, 1.0], 1.0, "not negative"),
+])
+def test_bad_ratio_arguments_are_named(values, auxiliary, mean, expected):
+    with pytest.raises(ValueError, match=expected):
+        ratio_estimate(values, auxiliary, mean)
+    if len(values) == len(auxiliary) and mean > 0 and len(values) > 1 and min(values) >= 0:
+        with pytest.raises(ValueError, match=expected):
+            spread_of_sample_means(values, auxiliary=auxiliary)

@@ -200,3 +200,50 @@ def test_the_tumbling_of_the_samples_of_one_angle_is_set_against_depth_together(
             "under 5 um: 0 of 4 (0 %); 5-10 um: 16 of 16 (100 %); 10 um or deeper: 0 of 0.  Median turn during "
             "the impact, in the sense tumbled: 2.0 deg backward, 6.0 deg forward; more than one contact episode: "
             "1 of 1 backward, 0 of 9 forward.") in out.read_text()
+
+
+def test_the_ratio_estimate_takes_out_the_luck_of_the_masses_drawn(tmp_path, cases):
+    """Craters of exactly 1000 um^3 per ug of particle: seeds whose particles weigh 4-6, 5-7 and 3-5 ug
+    (means 5, 6 and 4) have mean craters of 5000, 6000 and 4000 um^3, 50 % apart (not met), but one
+    ratio estimate, 1000 um^3/ug x the powder's 4.948 ug, so 0.0 % apart (met); the mass rows read
+    +1.1, +21.3 and -19.2 % against the powder's, and the correlation is 1.00."""
+    from erosim.analysis.validation_overview import powder_mean_mass_kg
+
+    powder = powder_mean_mass_kg()
+    assert powder == pytest.approx(3800.0 * 29591.0 * 44.0e-18, rel=1e-12)
+    paths = []
+    for seed, masses_ug in enumerate(([4, 4, 6, 6], [5, 5, 7, 7], [3, 3, 5, 5]), start=1):
+        rec = _record(90.0, 4, 4, seed=seed, crater_mean=1000.0 * sum(masses_ug) / 4)
+        for row, m in zip(rec["member_figures"].values(), masses_ug):
+            row.update(erodent_mass_kg=m * 1e-9, crater_volume_um3=1000.0 * m)
+        paths.append(tmp_path / f"s{seed}.json")
+        paths[-1].write_text(json.dumps(rec))
+    out = tmp_path / "v.md"
+    assert cli(["report", "overview", *map(str, paths), "--cases", str(cases), "-o", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    plain = next(x for x in lines if x.startswith("| 3 samples at 90 deg: mean crater volumes agree |"))
+    ratio = next(x for x in lines if x.startswith("| 3 samples at 90 deg: mean crater volumes agree, each per unit"))
+    assert "spread 50.0 %" in plain and plain.endswith("| not met |")
+    estimate = format_figure(1000.0 * powder * 1e9)
+    assert f"seed 1: {estimate} um^3 (se 0.0 %; its particles +1.1 % on the powder's mean mass)" in ratio
+    assert "seed 2:" in ratio and "+21.3 % on the powder's" in ratio and "-19.2 % on the powder's" in ratio
+    assert "spread 0.0 %; 3 samples of 4 within 6 % in 100 % of draws (bootstrap of the 12 members" in ratio
+    assert ratio.endswith("| met |")
+    mass_row = next(x for x in lines if x.startswith("| mean particle mass (ug), against the powder's |"))
+    assert mass_row.endswith("| 5.00 (+1.1 %) | 6.00 (+21.3 %) | 4.00 (-19.2 %) |")
+    assert "correlation over the samples' members: 1.00 at 90 deg (12 members; the mass accounts for 100 %" in out.read_text()
+
+
+def test_records_without_masses_get_no_ratio_figures(tmp_path, cases):
+    """Hand-built records with no member masses (as _record builds them): the cells read '-' and the
+    ratio goal has no verdict."""
+    paths = []
+    for seed in (1, 2, 3):
+        paths.append(tmp_path / f"s{seed}.json")
+        paths[-1].write_text(json.dumps(_record(90.0, 4, 4, seed=seed)))
+    out = tmp_path / "v.md"
+    assert cli(["report", "overview", *map(str, paths), "--cases", str(cases), "-o", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    ratio = next(x for x in lines if x.startswith("| 3 samples at 90 deg: mean crater volumes agree, each per unit"))
+    assert ratio.endswith("| - | - | - |")
+    assert next(x for x in lines if x.startswith("| mean particle mass")).endswith("| - | - | - |")

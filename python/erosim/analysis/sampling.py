@@ -23,16 +23,22 @@ def standard_error_percent(values) -> float | None:
 
 
 def spread_of_sample_means(values, samples: int = 3, size: int | None = None, tolerance: float = 0.06,
-                           trials: int = TRIALS, seed: int = 0) -> dict:
+                           trials: int = TRIALS, seed: int = 0, auxiliary=None) -> dict:
     """Draw ``samples`` samples of ``size`` members (default: as many as given) with replacement,
     ``trials`` times, and take the spread of their means, largest over smallest less one.  Returns
     the median spread, the fraction of trials within ``tolerance`` and the sample size at which the
-    median spread would be ``tolerance`` (the spread falls as one over the root of the size)."""
+    median spread would be ``tolerance`` (the spread falls as one over the root of the size).
+
+    With ``auxiliary`` (each member's value of a quantity of known population mean, such as its
+    particle's mass), each sample's estimate is the ratio estimate (:func:`ratio_estimate`) in
+    place of its plain mean; the known mean scales every estimate alike, so the spread needs only
+    the ratios."""
     v = np.asarray(values, dtype=float)
     if v.ndim != 1 or len(v) < 2:
         raise ValueError(f"spread_of_sample_means: needs at least two values, got {v.size}")
     if not np.all(np.isfinite(v)) or np.any(v < 0):
         raise ValueError("spread_of_sample_means: values must be finite and not negative (volumes, depths)")
+    x = None if auxiliary is None else _auxiliary(auxiliary, len(v), "spread_of_sample_means")
     if samples < 2:
         raise ValueError(f"spread_of_sample_means: samples = {samples}, must be 2 or more")
     if not 0 < tolerance < 1:
@@ -42,17 +48,54 @@ def spread_of_sample_means(values, samples: int = 3, size: int | None = None, to
     spreads = []
     for start in range(0, trials, CHUNK):
         k = min(CHUNK, trials - start)
-        means = v[rng.integers(0, len(v), size=(k, samples, size))].mean(axis=2)
+        pick = rng.integers(0, len(v), size=(k, samples, size))
+        means = v[pick].mean(axis=2) if x is None else v[pick].sum(axis=2) / x[pick].sum(axis=2)
         low, high = means.min(axis=1), means.max(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             spreads.append(np.where(low > 0, high / low - 1.0, np.where(high > 0, np.inf, 0.0)))
     spread = np.concatenate(spreads)
     median = float(np.median(spread))
     return {"samples": samples, "size": size, "trials": trials, "seed": seed,
+            "estimate": "mean" if x is None else "ratio",
             "median_spread_percent": 100.0 * median, "tolerance_percent": 100.0 * tolerance,
             "fraction_within_tolerance": float(np.mean(spread <= tolerance)),
             "size_for_median_within_tolerance": (max(1, math.ceil(size * (median / tolerance) ** 2))
                                                  if math.isfinite(median) else None)}
+
+
+def _auxiliary(auxiliary, n: int, caller: str) -> np.ndarray:
+    """The auxiliary values as an array of n finite positive numbers, or a ValueError naming the caller."""
+    x = np.asarray(auxiliary, dtype=float)
+    if x.shape != (n,):
+        raise ValueError(f"{caller}: auxiliary has {x.size} values for {n} values")
+    if not np.all(np.isfinite(x)) or np.any(x <= 0):
+        raise ValueError(f"{caller}: auxiliary values must be finite and positive (particle masses)")
+    return x
+
+
+def ratio_estimate(values, auxiliary, auxiliary_mean: float) -> dict:
+    """The population mean of ``values`` estimated through a second quantity of each member whose
+    population mean is known: (sum of values / sum of auxiliary) times ``auxiliary_mean`` (the
+    ratio estimator, Cochran, Sampling Techniques, ch. 6).  Where a value grows in proportion to
+    the auxiliary one (a crater's volume with its particle's mass), it takes out what the
+    sample's own auxiliary mean says about its luck of the draw: a sample that drew heavy
+    particles no longer reads as one of deep craters.  Its standard error is the large-sample
+    one, from the residuals about the ratio, sqrt(sum (v - R x)^2 / (n (n - 1))); with values in
+    exact proportion it is zero."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or len(v) < 2:
+        raise ValueError(f"ratio_estimate: needs at least two values, got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ValueError("ratio_estimate: values must be finite and not negative (volumes, depths)")
+    x = _auxiliary(auxiliary, len(v), "ratio_estimate")
+    if not (math.isfinite(auxiliary_mean) and auxiliary_mean > 0):
+        raise ValueError(f"ratio_estimate: auxiliary_mean = {auxiliary_mean}, must be finite and positive")
+    n = len(v)
+    ratio = float(v.sum() / x.sum())
+    mean = ratio * auxiliary_mean
+    se = math.sqrt(float(np.sum((v - ratio * x) ** 2)) / (n * (n - 1.0)))
+    return {"mean": mean, "ratio": ratio, "n": n, "se_percent": 100.0 * se / mean if mean > 0 else None,
+            "auxiliary_sample_mean": float(x.mean()), "auxiliary_mean": float(auxiliary_mean)}
 
 
 def means_differ_p(means, sds, sizes) -> float | None:

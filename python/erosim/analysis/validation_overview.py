@@ -23,7 +23,9 @@ from .sample_report import (DEPTH_BANDS, REPORTED_FORWARD_AT_30, SAMPLE_AGREEMEN
                             describe_tumbling_by_depth, format_figure, is_complete, is_normal_incidence, member_rows,
                             reference as sample_reference, tumbling_against_depth, tumbling_in_range,
                             tumbling_senses_compared)
-from .sampling import means_differ_p, pooled_mean
+from ..samples.powder import mean_particle_mass_kg
+from ..spec.materials import rigid_material
+from .sampling import means_differ_p, pooled_mean, ratio_estimate, spread_of_sample_means
 from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
                                 plot_predicted_measured, reference_predictions, shown_path)
 
@@ -38,6 +40,18 @@ SAMPLE_ROWS = (("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crat
 REPORTED_SAMPLE_ERRORS = {90.0: (6, 15, 17, 17), 30.0: (2, 16, 4, 12)}
 # the settings that make a 3D rung's 2D counterpart: all model settings but the third dimension's
 _NOT_DIMENSION = tuple(k for k in MODEL_SETTINGS if k not in ("dimension", "slice_layers", "out_of_plane"))
+
+
+def mass_and_volume(record: dict) -> tuple[list[float], list[float]]:
+    """Each member's crater volume (um^3) and erodent mass (kg), over the members that have both."""
+    rows = [r for r in member_rows(record)
+            if r.get("crater_volume_um3") is not None and r.get("erodent_mass_kg") is not None]
+    return [r["crater_volume_um3"] for r in rows], [r["erodent_mass_kg"] for r in rows]
+
+
+def powder_mean_mass_kg() -> float:
+    """The measured alumina powder's mean particle mass, at the density the sample scenes give it."""
+    return mean_particle_mass_kg(density=rigid_material("alumina").density)
 
 
 def is_sample_record(record: dict) -> bool:
@@ -245,12 +259,17 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
                   _forward_by_depth_cell(rec) for _, rec in records) + " |",
               "| removing material | " + " | ".join(f"{100 * rec['fraction_removing_material']:.0f} %"
                                                    for _, rec in records) + " |",
+              "| mean particle mass (ug), against the powder's | " + " | ".join(
+                  _mass_cell(rec) for _, rec in records) + " |",
+              "| crater volume per unit erodent mass x the powder's mean mass (um^3) | " + " | ".join(
+                  _ratio_cell(rec) for _, rec in records) + " |",
               "| members done | " + " | ".join(f"{rec['members']} of {rec['members_planned']}"
                                               for _, rec in records) + " |",
               "| spacing (um) | " + " | ".join(f"{rec['spacing_um']:g}" for _, rec in records) + " |",
               "| wall s a member | " + " | ".join(
                   _num((rec.get("wall_seconds_per_member") or {}).get("mean")) for _, rec in records) + " |",
               ""]
+    lines += _mass_lines([rec for _, rec in records])
     lines += _pooled_tumbling_lines([rec for _, rec in records])
     for (src, rec), name in zip(records, names):
         md = Path(src).with_suffix(".md")
@@ -273,8 +292,55 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
         goals.append((f"sample at {name}: craters {low:g}-{high:g} um deep", "as measured",
                       "-" if w is None else f"{100 * w:.0f} % within", "-", None))
     for angle in dict.fromkeys(rec["alpha_deg"] for _, rec in records):
-        goals.append(agreement_goal([rec for _, rec in records if rec["alpha_deg"] == angle], int(ref["samples"])))
+        same = [rec for _, rec in records if rec["alpha_deg"] == angle]
+        goals.append(agreement_goal(same, int(ref["samples"])))
+        if len(same) > 1:
+            goals.append(ratio_agreement_goal(same, int(ref["samples"])))
     return lines, goals
+
+
+def _mass_cell(record: dict) -> str:
+    """'5.02 (+1.4 %)': the mean erodent mass of the members done, in ug, and how far it lies from the
+    powder's mean particle mass."""
+    _, masses = mass_and_volume(record)
+    if not masses:
+        return "-"
+    mean, powder = sum(masses) / len(masses), powder_mean_mass_kg()
+    return f"{mean * 1e9:.2f} ({100 * (mean / powder - 1):+.1f} %)"
+
+
+def _ratio_cell(record: dict) -> str:
+    """The ratio estimate of the mean crater volume and its standard error, '-' below two members."""
+    volumes, masses = mass_and_volume(record)
+    if len(volumes) < 2:
+        return "-"
+    r = ratio_estimate(volumes, masses, powder_mean_mass_kg())
+    return _num(r["mean"]) + ("" if r["se_percent"] is None else f" ({r['se_percent']:.1f} %)")
+
+
+def _mass_lines(records: list[dict]) -> list[str]:
+    """How closely crater volume follows the particle's mass over all the samples' members of each
+    angle, which says how much of the spread of sample means is the luck of the particles drawn."""
+    import numpy as np
+
+    parts = []
+    for angle in dict.fromkeys(rec["alpha_deg"] for rec in records):
+        pairs = [mass_and_volume(rec) for rec in records if rec["alpha_deg"] == angle]
+        v = np.concatenate([p[0] for p in pairs])
+        m = np.concatenate([p[1] for p in pairs])
+        if len(v) < 3 or np.std(v) == 0 or np.std(m) == 0:
+            continue
+        r = float(np.corrcoef(m, v)[0, 1])
+        parts.append(f"{r:.2f} at {angle:g} deg ({len(v)} members; the mass accounts for {100 * r * r:.0f} % of the "
+                     "spread of crater volumes)")
+    if not parts:
+        return []
+    return [f"Crater volume against particle mass, correlation over the samples' members: {'; '.join(parts)}. "
+            "A sample that drew heavier particles than the powder's mean (the row of particle masses) has larger "
+            "craters on average for that reason alone. The ratio estimate, the sample's crater volume per unit "
+            f"erodent mass times the powder's mean particle mass ({powder_mean_mass_kg() * 1e9:.2f} ug: the mean "
+            "area and thickness of the powder data times the density), takes that out; what spread is left comes "
+            "from the shapes, orientations and speeds drawn.", ""]
 
 
 def _forward_by_depth_cell(record: dict) -> str:
@@ -338,6 +404,33 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
                 f"; together: {format_figure(pooled['mean'])} um^3 over {pooled['n']} members (se {pooled['se_percent']:.1f} %)")
     text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
                       for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise + together)
+    judged = all(is_complete(r) for r in samples) and len(samples) >= wanted
+    return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
+
+
+def ratio_agreement_goal(samples: list[dict], wanted: int) -> tuple:
+    """The agreement goal on the samples' ratio estimates (crater volume per unit erodent mass
+    times the powder's mean particle mass) in place of their plain means: what samples would give
+    whose particles' mean mass were the powder's.  With the bootstrap of the members of all the
+    samples together: how often ``wanted`` samples of that size would have estimates this close."""
+    angle, powder = samples[0]["alpha_deg"], powder_mean_mass_kg()
+    goal = (f"{wanted} samples at {angle:g} deg: mean crater volumes agree, each per unit erodent mass (ratio "
+            "estimate)", f"within {100 * SAMPLE_AGREEMENT:g} % (largest over smallest)")
+    pairs = [mass_and_volume(r) for r in samples]
+    if any(len(v) < 2 for v, _ in pairs):
+        return (*goal, "-", "-", None)
+    estimates = [ratio_estimate(v, m, powder) for v, m in pairs]
+    means = [e["mean"] for e in estimates]
+    spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
+    size = max(r["members_planned"] for r in samples)
+    boot = spread_of_sample_means([x for v, _ in pairs for x in v], samples=wanted, size=size,
+                                  tolerance=SAMPLE_AGREEMENT, auxiliary=[x for _, m in pairs for x in m])
+    text = (", ".join(f"seed {r.get('seed')}: {format_figure(e['mean'])} um^3 (se {e['se_percent']:.1f} %; its "
+                      f"particles {100 * (e['auxiliary_sample_mean'] / powder - 1):+.1f} % on the powder's mean mass)"
+                      for r, e in zip(samples, estimates))
+            + f"; spread {100 * spread:.1f} %; {wanted} samples of {size} within {boot['tolerance_percent']:g} % in "
+              f"{100 * boot['fraction_within_tolerance']:.0f} % of draws (bootstrap of the "
+              f"{sum(len(v) for v, _ in pairs)} members; {boot['median_spread_percent']:.0f} % apart half the time)")
     judged = all(is_complete(r) for r in samples) and len(samples) >= wanted
     return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
 

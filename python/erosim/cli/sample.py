@@ -31,6 +31,11 @@ def add_parser(sub):
                    help="alumina: the measured size distribution to follow, the in-plane area (default, "
                         "it sets the mass) or the circular diameter; both cannot be met when the measured "
                         "statistics disagree (see --report)")
+    p.add_argument("--stratified", action="store_true",
+                   help="alumina: areas and thicknesses fill their distributions evenly and pair uncorrelated "
+                        "instead of being drawn independently, so the sample's mean particle mass is the powder's "
+                        "to about 1.5 %% (sd) at 124 particles (7 %% drawn independently); outlines and "
+                        "orientations stay random")
 
 
 def main(args) -> int:
@@ -39,7 +44,7 @@ def main(args) -> int:
     if args.kind == "alumina":
         stats = powder.PowderStats.from_toml(args.powder)
         sample = powder.generate(args.n, args.seed, stats, density=args.density or powder.ALUMINA_DENSITY,
-                                 match=args.match)
+                                 match=args.match, stratified=args.stratified)
     else:
         density = args.density or 7800.0
         if args.kind == "rhomboid":

@@ -57,6 +57,15 @@ class PowderStats:
                    tuple(tuple(b) for b in d["histograms"]["roundness"]))
 
 
+def mean_particle_mass_kg(stats: PowderStats | None = None, density: float = ALUMINA_DENSITY) -> float:
+    """The measured powder's mean particle mass: density x mean area x mean thickness, area and
+    thickness being independent in the measured powder (a prism's volume is its area times its
+    thickness).  What the mean mass of a generated sample estimates; the known mean of
+    :func:`erosim.analysis.sampling.ratio_estimate` for crater volumes per unit erodent mass."""
+    stats = stats or PowderStats.from_toml()
+    return density * stats.area_mean * stats.thickness_mean * 1e-18
+
+
 def implied_circular_diameter(area_mean: float, area_sd: float, n: int = 200000, seed: int = 0) -> float:
     """Mean D = 2 sqrt(A/pi) of a Gaussian area distribution with this mean and sd."""
     a = np.random.default_rng(seed).normal(area_mean, area_sd, n)
@@ -144,8 +153,53 @@ def _candidate_pool(rng, stats: PowderStats, m: int, tries: int = 64,
     return q - q.mean(axis=1, keepdims=True), area[has]
 
 
+def _pick(rng, members: np.ndarray, weights: np.ndarray, k: int, areas: np.ndarray, stratified: bool) -> np.ndarray:
+    """k of the candidates ``members``, drawn with replacement in proportion to ``weights``.
+    Stratified: systematic re-sampling along the area, one uniform offset and k equally spaced
+    points of the weights' cumulative sum over the members sorted by area, so that one pick falls
+    in each k-th of the weighted area distribution (a sample's mean area is then the target's up
+    to the width of a stratum, not up to the luck of k independent draws)."""
+    if not stratified:
+        return rng.choice(members, size=k, replace=True, p=weights / weights.sum())
+    order = np.argsort(areas[members], kind="stable")
+    cumulative = np.cumsum(weights[order])
+    cumulative /= cumulative[-1]
+    points = (rng.random() + np.arange(k)) / k
+    return members[order[np.minimum(np.searchsorted(cumulative, points), len(order) - 1)]]
+
+
+def stratified_lognormal(rng, n: int, mu: float, sigma: float) -> np.ndarray:
+    """n lognormal draws, one in each n-th of the distribution (a uniform point in each of the n
+    equal-probability strata, through the lognormal's quantile function), in random order."""
+    from scipy.special import ndtri
+
+    return np.exp(mu + sigma * ndtri((rng.permutation(n) + rng.random(n)) / n))
+
+
+def uncorrelated_order(rng, areas: np.ndarray, thicknesses: np.ndarray, max_tries: int = 1000) -> np.ndarray:
+    """The thicknesses in a random order whose sample correlation with the areas is within
+    0.25 / sqrt(n - 1) of zero (a quarter of its sd under random pairing): random pairings are
+    drawn until one is that close (re-randomisation; about one in five is), the closest of
+    ``max_tries`` otherwise.  Area and thickness are uncorrelated in the measured powder, and the
+    sample's mean area x thickness, its mean particle volume, is then the product of the two
+    means within about 0.5 %, where a pairing left to chance moves it by about 2 % at 124."""
+    n = len(areas)
+    if n < 3 or np.std(areas) == 0 or np.std(thicknesses) == 0:
+        return thicknesses
+    limit = 0.25 / math.sqrt(n - 1)
+    best, best_r = thicknesses, abs(float(np.corrcoef(areas, thicknesses)[0, 1]))
+    for _ in range(max_tries):
+        if best_r <= limit:
+            break
+        trial = rng.permutation(thicknesses)
+        r = abs(float(np.corrcoef(areas, trial)[0, 1]))
+        if r < best_r:
+            best, best_r = trial, r
+    return best
+
+
 def generate(n: int, seed: int, stats: PowderStats | None = None, density: float = ALUMINA_DENSITY,
-             match: str = "area") -> dict:
+             match: str = "area", stratified: bool = False) -> dict:
     """A sample of n particles; the dict is what `erosim sample` writes as JSON (micrometres).
 
     A pool of candidates from the reference construction is re-sampled (importance weights on
@@ -155,7 +209,14 @@ def generate(n: int, seed: int, stats: PowderStats | None = None, density: float
     (about 7 % of 1000 particles), always with its own thickness and orientation.
 
     ``match`` names the measured size distribution the sample follows: "area" (default) or
-    "circular_diameter"; both cannot be met when the measured statistics disagree."""
+    "circular_diameter"; both cannot be met when the measured statistics disagree.
+
+    ``stratified``: the areas and thicknesses fill their distributions evenly instead of being
+    drawn independently (:func:`_pick` in each roundness bin, :func:`stratified_lognormal` for
+    the thickness, paired at random but uncorrelated, :func:`uncorrelated_order`), so that the
+    sample's mean particle mass, which sets much of its mean crater volume, is the powder's far
+    more closely than the luck of n draws gives (tests/test_samples.py).  Outlines and
+    orientations stay random.  The default draws exactly as before the option existed."""
     if match not in MATCHES:
         raise ValueError(f"match = {match!r}: allowed values are {', '.join(MATCHES)}")
     if n < 1:
@@ -184,15 +245,17 @@ def generate(n: int, seed: int, stats: PowderStats | None = None, density: float
         hist, _ = np.histogram(areas[members], bins=edges)
         idx = np.clip(np.digitize(areas[members], edges) - 1, 0, len(hist) - 1)
         w = target[members] / np.maximum(hist[idx], 1)
-        chosen.extend(rng.choice(members, size=quota[k], replace=True, p=w / w.sum()))
+        chosen.extend(_pick(rng, members, w, int(quota[k]), areas, stratified))
     rng.shuffle(chosen)
     s2 = math.log(1.0 + (stats.thickness_sd / stats.thickness_mean) ** 2)
     mu_t = math.log(stats.thickness_mean) - 0.5 * s2
+    strata = (uncorrelated_order(rng, areas[np.array(chosen)], stratified_lognormal(rng, n, mu_t, math.sqrt(s2)))
+              if stratified else None)
     particles = []
     for pid, i in enumerate(chosen, start=1):
         q = quads[i]
         a = float(areas[i])
-        thickness = float(rng.lognormal(mu_t, math.sqrt(s2)))
+        thickness = float(strata[pid - 1]) if stratified else float(rng.lognormal(mu_t, math.sqrt(s2)))
         quat = random_rotation(rng)
         pieces = []
         for part in convex_parts(q):
@@ -216,7 +279,7 @@ def generate(n: int, seed: int, stats: PowderStats | None = None, density: float
         })
     return {"kind": "alumina_powder", "seed": int(seed), "n": int(n), "density_kg_m3": density,
             "algorithm": "reference construction + area importance re-sampling into roundness quotas",
-            "matched": match,
+            "matched": match, "stratified": bool(stratified),
             "particles": particles}
 
 

@@ -66,6 +66,8 @@ class SampleFile(_Strict):
     density_kg_m3: float = Field(gt=0.0, le=30000.0)
     algorithm: str | None = Field(None, max_length=2000)
     matched: Literal["area", "circular_diameter"] | None = None
+    stratified: bool | None = Field(None, description="generated alumina: areas and thicknesses stratified "
+                                                     "(erosim sample --stratified)")
     particles: list[Particle] = Field(min_length=1)
 
 

@@ -100,6 +100,11 @@ class Sample(_Section):
     seed: int = Field(0, ge=0, le=2**63 - 1)
     match: Literal["area", "circular_diameter"] = Field(
         "area", description="generated alumina: the measured size distribution followed (erosim sample --match)")
+    stratified: bool = Field(
+        False, description="generated alumina: areas and thicknesses fill their distributions evenly and pair "
+                           "uncorrelated (erosim sample --stratified), so the sample's mean particle mass is the "
+                           "powder's to about 1.5 % (sd) at 124 particles, against 7 % drawn independently; false "
+                           "draws exactly as before")
     speed_mps: float = Field(gt=0.0, le=1000.0)
     speed_sd_mps: float = Field(0.0, ge=0.0, le=500.0)
     alpha_deg: float = Field(90.0, gt=0.0, le=90.0)
@@ -206,6 +211,9 @@ def _check_kind(scene: Scene) -> None:
                              "copy the material table into data/materials.toml")
         if scene.sample.source == "file" and scene.sample.file is None:
             raise ValueError("sample.source = \"file\" needs sample.file")
+        if scene.sample.source == "file" and scene.sample.stratified:
+            raise ValueError("sample.stratified applies to generated samples (sample.source = \"alumina\"); "
+                             "a sample file's particles are read as written")
         from .materials import rigid_material, target_material
 
         rigid_material(scene.sample.material)

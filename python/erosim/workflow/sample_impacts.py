@@ -31,7 +31,8 @@ def load_sample(scene: Scene, scene_dir: Path) -> dict:
     """The scene's sample: generated from its seed, or read from its file (relative to the scene)."""
     s = scene.sample
     if s.source == "alumina":
-        return powder.generate(s.n_particles, s.seed, density=rigid_material(s.material).density, match=s.match)
+        return powder.generate(s.n_particles, s.seed, density=rigid_material(s.material).density, match=s.match,
+                               stratified=s.stratified)
     # the project's strict reader: finite numbers, unique ids, closed convex pieces, mass = rho V
     try:
         sample = read_sample.load_sample((Path(scene_dir) / s.file).resolve()).model_dump()
