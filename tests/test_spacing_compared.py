@@ -2,6 +2,7 @@
 side by side, with counts and medians that can be worked out by hand."""
 
 import json
+import re
 
 import pytest
 
@@ -77,3 +78,52 @@ def test_a_file_that_is_not_a_sample_record_is_named_and_nothing_is_written(tmp_
     assert cli(["report", "spacing", str(path), str(_write(tmp_path, "c.json", COARSE)), "-o", str(out)]) != 0
     assert "validate.json: not a sample record" in capsys.readouterr().err
     assert not out.exists()
+
+
+def _seed(rec, seed):
+    return {**json.loads(json.dumps(rec)), "seed": seed}
+
+
+def test_several_samples_are_taken_together_with_an_exact_interval(tmp_path):
+    """Seeds 3 and 4, each the pair above: of the 4 backward at 10 um, 2 turn forward (50 %; exact
+    binomial 95 % interval for 2 of 4: 6.8-93.2 %), the 2 forward stay; each seed keeps its own
+    table; depth ratios 2, 1, 0.5 twice (median 1.0, of 6)."""
+    from scipy.stats import binomtest
+
+    paths = [_write(tmp_path, f"{name}{seed}.json", _seed(rec, seed))
+             for seed in (3, 4) for name, rec in (("coarse", COARSE), ("fine", FINE))]
+    out = tmp_path / "pooled.md"
+    assert cli(["report", "spacing", *map(str, paths), "-o", str(out)]) == 0
+    text = out.read_text()
+    ci = binomtest(2, 4).proportion_ci(method="exact")
+    assert f"{100 * ci.low:.0f}-{100 * ci.high:.0f} %" == "7-93 %"
+    assert ("- Tumbling (intervals: exact binomial): of the 2 forward at 10 um, 2 stay forward at 5 um; of the 4 "
+            "backward at 10 um, 2 stay backward at 5 um (2 forward; 50 % changed, 95 % interval 7-93 %).") in text
+    assert "- Members: 6 (seed 3: 3, seed 4: 3)." in text
+    assert "## Seed 3" in text and "## Seed 4" in text
+    assert text.count("of the 2 backward at 10 um, 1 stay backward at 5 um (1 forward)") == 2
+    saved = json.loads(out.with_suffix(".json").read_text())
+    assert saved["pooled"]["sense_changed"]["backward"] == {"members": 4, "changed": 2,
+                                                            "interval_95": [pytest.approx(ci.low), pytest.approx(ci.high)]}
+    assert saved["pooled"]["median_ratio_fine_over_coarse"]["depth_um"] == {"median": pytest.approx(1.0), "n": 6}
+    assert [c["seed"] for c in saved["samples"]] == [3, 4]
+
+
+@pytest.mark.parametrize("second, message", [
+    (lambda: (_seed(COARSE, 3), _seed(FINE, 3)), r"seeds \[3, 3\]: each pair of records must be another sample"),
+    (lambda: (_seed(COARSE, 4), {**_seed(FINE, 4), "spacing_um": 2.5}), "pooled samples share both spacings"),
+])
+def test_pooled_pairs_of_one_seed_or_other_spacings_are_refused(tmp_path, capsys, second, message):
+    c2, f2 = second()
+    paths = [_write(tmp_path, "c3.json", COARSE), _write(tmp_path, "f3.json", FINE),
+             _write(tmp_path, "c4.json", c2), _write(tmp_path, "f4.json", f2)]
+    out = tmp_path / "pooled.md"
+    assert cli(["report", "spacing", *map(str, paths), "-o", str(out)]) != 0
+    assert re.search(message, capsys.readouterr().err)
+    assert not out.exists()
+
+
+def test_an_odd_number_of_records_is_refused(tmp_path, capsys):
+    paths = [_write(tmp_path, n, r) for n, r in (("c.json", COARSE), ("f.json", FINE), ("c4.json", _seed(COARSE, 4)))]
+    assert cli(["report", "spacing", *map(str, paths), "-o", str(tmp_path / "o.md")]) != 0
+    assert "pairs of them (COARSE FINE COARSE FINE ...) for several samples (got 3)" in capsys.readouterr().err

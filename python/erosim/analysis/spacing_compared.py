@@ -3,7 +3,9 @@ finer spacing changes impact by impact (crater depth and volume, lip, rebound, t
 where a whole sample at the finer spacing costs too much.  The records are those of
 ``erosim report sample`` (their JSON keeps every member's figures).
 ``erosim report spacing COARSE.json FINE.json -o docs/NAME.md`` (the command reads and checks
-the two records)."""
+the two records); with several pairs, ``C1 F1 C2 F2 ...``, the samples' members are also taken
+together (:func:`pool`), so that a count too small in one sample (2 of 6 backward tumblers turning)
+is read over all of them."""
 
 from __future__ import annotations
 
@@ -63,29 +65,79 @@ def compare(coarse: dict, fine: dict) -> dict:
     rows = [{"member": k, "particle_id": coarse["member_figures"][str(k)].get("particle_id"),
              "coarse": {key: coarse["member_figures"][str(k)].get(key) for key in keep},
              "fine": {key: fine["member_figures"][str(k)].get(key) for key in keep}} for k in shared]
-    senses = {s: {t: sum(r["coarse"]["tumbling"] == s and r["fine"]["tumbling"] == t for r in rows)
-                  for t in SENSES} for s in SENSES}
-    ratios = {}
-    for _, key in COMPARED:
-        pairs = [(r["coarse"][key], r["fine"][key]) for r in rows
-                 if r["coarse"][key] not in (None, 0) and r["fine"][key] is not None]
-        ratios[key] = {"median": float(np.median([f / c for c, f in pairs])) if pairs else None, "n": len(pairs)}
+    senses, ratios = _senses_moved(rows), _median_ratios(rows)
     return {"spacing_um": {"coarse": coarse["spacing_um"], "fine": fine["spacing_um"]},
             "scenes": {"coarse": coarse.get("scene"), "fine": fine.get("scene")},
             "seed": coarse.get("seed"), "alpha_deg": coarse.get("alpha_deg"),
             "members": rows, "tumbling_moved": senses, "median_ratio_fine_over_coarse": ratios}
 
 
+def _median_ratios(rows: list[dict]) -> dict:
+    """Per compared figure the median of fine over coarse, over the members where the coarse
+    figure is not zero, and how many those are."""
+    ratios = {}
+    for _, key in COMPARED:
+        pairs = [(r["coarse"][key], r["fine"][key]) for r in rows
+                 if r["coarse"][key] not in (None, 0) and r["fine"][key] is not None]
+        ratios[key] = {"median": float(np.median([f / c for c, f in pairs])) if pairs else None, "n": len(pairs)}
+    return ratios
+
+
+def _senses_moved(rows: list[dict]) -> dict:
+    return {s: {t: sum(r["coarse"]["tumbling"] == s and r["fine"]["tumbling"] == t for r in rows)
+                for t in SENSES} for s in SENSES}
+
+
+def pool(comparisons: list[dict]) -> dict:
+    """Several samples' comparisons (:func:`compare`) taken together: their members, how the
+    tumbling senses moved, and for each coarse sense the share that changed sense at the finer
+    spacing with its exact (Clopper-Pearson) 95 % interval; the median ratios over all members.
+    The samples must be at the same two spacings and at one angle, each a different seed."""
+    from scipy.stats import binomtest
+
+    if not comparisons:
+        raise ValueError("pool: no comparison given")
+    first = comparisons[0]
+    seeds = [c["seed"] for c in comparisons]
+    for c in comparisons[1:]:
+        if c["spacing_um"] != first["spacing_um"] or c["alpha_deg"] != first["alpha_deg"]:
+            raise ValueError(f"seed {c['seed']}: {c['spacing_um']['coarse']:g} / {c['spacing_um']['fine']:g} um at "
+                             f"{c['alpha_deg']:g} deg, seed {first['seed']}: {first['spacing_um']['coarse']:g} / "
+                             f"{first['spacing_um']['fine']:g} um at {first['alpha_deg']:g} deg; pooled samples "
+                             "share both spacings and the angle")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds {seeds}: each pair of records must be another sample (seed); join shares of one "
+                         "sample with erosim report sample --join")
+    rows = [r for c in comparisons for r in c["members"]]
+    moved = _senses_moved(rows)
+    changed = {}
+    for s in SENSES:
+        n = sum(moved[s].values())
+        k = n - moved[s][s]
+        ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="exact") if n else None
+        changed[s] = {"members": n, "changed": k,
+                      "interval_95": None if ci is None else [float(ci.low), float(ci.high)]}
+    return {"spacing_um": first["spacing_um"], "alpha_deg": first["alpha_deg"], "seeds": seeds,
+            "members": len(rows), "members_per_seed": {str(c["seed"]): len(c["members"]) for c in comparisons},
+            "tumbling_moved": moved, "sense_changed": changed, "median_ratio_fine_over_coarse": _median_ratios(rows)}
+
+
 def describe_senses(cmp: dict) -> str:
-    """How many members kept their sense of tumbling at the finer spacing, in words."""
+    """How many members kept their sense of tumbling at the finer spacing, in words; with a
+    pooled comparison's counts, the share that changed and its 95 % interval."""
     h, moved = cmp["spacing_um"], cmp["tumbling_moved"]
+    changed = cmp.get("sense_changed") or {}
     parts = []
     for s in SENSES:
         n = sum(moved[s].values())
         if n:
             others = [f"{moved[s][t]} {t}" for t in SENSES if t != s and moved[s][t]]
+            c = changed.get(s)
+            share = ("" if not c or not c["changed"] else
+                     f"; {100 * c['changed'] / n:.0f} % changed, 95 % interval {100 * c['interval_95'][0]:.0f}-"
+                     f"{100 * c['interval_95'][1]:.0f} %")
             parts.append(f"of the {n} {s} at {h['coarse']:g} um, {moved[s][s]} stay {s} at {h['fine']:g} um"
-                         + (f" ({', '.join(others)})" if others else ""))
+                         + (f" ({', '.join(others)}{share})" if others else ""))
     return "; ".join(parts) + "."
 
 
@@ -95,24 +147,20 @@ def _cell(c, f) -> str:
     return f"{one(c)} / {one(f)}"
 
 
-def markdown(first: tuple[str, dict], second: tuple[str, dict], output: Path, title: str | None = None) -> Path:
-    """Write OUTPUT (Markdown) and OUTPUT.json (the comparison) from two records of one sample,
-    each given as (file name, record)."""
-    output = Path(output)
+def _ordered(first: tuple[str, dict], second: tuple[str, dict]) -> dict:
+    """The comparison of two records given as (file name, record), with the names of the coarse
+    and the fine one."""
     (first_name, a), (second_name, b) = first, second
     coarse, fine = coarse_and_fine(a, b, (first_name, second_name))
     cmp = compare(coarse, fine)
     cmp["records"] = ({"coarse": first_name, "fine": second_name} if coarse is a
                       else {"coarse": second_name, "fine": first_name})
-    h = cmp["spacing_um"]
-    write_json_atomic(output.with_suffix(".json"), cmp)
-    head = f"{h['coarse']:g} / {h['fine']:g} um"
-    lines = [f"# {title or f'The same impacts at {head}'}", "",
-             f"Generated by `erosim report spacing {first_name} {second_name} -o {output.name}`: the "
-             f"{len(cmp['members'])} members of the sample (seed {cmp['seed']}, {cmp['alpha_deg']:g} deg) done in both "
-             f"records, `{cmp['records']['coarse']}` at {h['coarse']:g} um and `{cmp['records']['fine']}` at "
-             f"{h['fine']:g} um; each cell reads {head}.", "",
-             "| member | particle | " + " | ".join(label for label, _ in COMPARED)
+    return cmp
+
+
+def _table_lines(cmp: dict) -> list[str]:
+    """One comparison's member table and its tumbling and ratio lines."""
+    lines = ["| member | particle | " + " | ".join(label for label, _ in COMPARED)
              + " | tumbling | turn during impact (deg) | contact episodes |",
              "| --- " * (len(COMPARED) + 5) + "|"]
     for r in cmp["members"]:
@@ -122,11 +170,59 @@ def markdown(first: tuple[str, dict], second: tuple[str, dict], output: Path, ti
                      + f" | {_cell(c['tumbling'], f['tumbling'])} | "
                      f"{_cell(c['rotation_during_impact_deg'], f['rotation_during_impact_deg'])} | "
                      f"{_cell(c['contact_episodes'], f['contact_episodes'])} |")
-    ratio = cmp["median_ratio_fine_over_coarse"]
-    lines += ["", f"- Tumbling: {describe_senses(cmp)}",
-              f"- Median of {h['fine']:g} um over {h['coarse']:g} um, member by member: " + "; ".join(
-                  f"{label.split(' (')[0]} {ratio[key]['median']:.2f} (of {ratio[key]['n']})"
-                  for label, key in COMPARED if ratio[key]["median"] is not None) + ".",
-              "- The turn is negative where the particle turned forward (erosim.analysis.tumbling)."]
+    return lines + ["", f"- Tumbling: {describe_senses(cmp)}", _ratio_line(cmp)]
+
+
+def _ratio_line(cmp: dict) -> str:
+    h, ratio = cmp["spacing_um"], cmp["median_ratio_fine_over_coarse"]
+    return (f"- Median of {h['fine']:g} um over {h['coarse']:g} um, member by member: " + "; ".join(
+        f"{label.split(' (')[0]} {ratio[key]['median']:.2f} (of {ratio[key]['n']})"
+        for label, key in COMPARED if ratio[key]["median"] is not None) + ".")
+
+
+TURN_SIGN = "- The turn is negative where the particle turned forward (erosim.analysis.tumbling)."
+
+
+def markdown(first: tuple[str, dict], second: tuple[str, dict], output: Path, title: str | None = None) -> Path:
+    """Write OUTPUT (Markdown) and OUTPUT.json (the comparison) from two records of one sample,
+    each given as (file name, record)."""
+    output = Path(output)
+    cmp = _ordered(first, second)
+    h = cmp["spacing_um"]
+    write_json_atomic(output.with_suffix(".json"), cmp)
+    head = f"{h['coarse']:g} / {h['fine']:g} um"
+    lines = [f"# {title or f'The same impacts at {head}'}", "",
+             f"Generated by `erosim report spacing {first[0]} {second[0]} -o {output.name}`: the "
+             f"{len(cmp['members'])} members of the sample (seed {cmp['seed']}, {cmp['alpha_deg']:g} deg) done in both "
+             f"records, `{cmp['records']['coarse']}` at {h['coarse']:g} um and `{cmp['records']['fine']}` at "
+             f"{h['fine']:g} um; each cell reads {head}.", "", *_table_lines(cmp), TURN_SIGN]
+    write_text_atomic(output, "\n".join(lines) + "\n")
+    return output
+
+
+def markdown_pooled(pairs: list[tuple[tuple[str, dict], tuple[str, dict]]], output: Path,
+                    title: str | None = None) -> Path:
+    """Write OUTPUT and OUTPUT.json from several samples, each a pair of its records at two
+    spacings ((file name, record) each): the samples taken together (:func:`pool`), then each
+    sample's table."""
+    output = Path(output)
+    comparisons = [_ordered(a, b) for a, b in pairs]
+    pooled = pool(comparisons)
+    write_json_atomic(output.with_suffix(".json"), {"pooled": pooled, "samples": comparisons})
+    h = pooled["spacing_um"]
+    head = f"{h['coarse']:g} / {h['fine']:g} um"
+    names = " ".join(f"{a[0]} {b[0]}" for a, b in pairs)
+    lines = [f"# {title or f'The same impacts at {head}, {len(pairs)} samples'}", "",
+             f"Generated by `erosim report spacing {names} -o {output.name}`: {len(pairs)} samples at "
+             f"{pooled['alpha_deg']:g} deg, each the members done in both of its records; each cell reads {head}.", "",
+             f"## The {len(pairs)} samples together", "",
+             f"- Members: {pooled['members']} (" + ", ".join(
+                 f"seed {k}: {n}" for k, n in pooled["members_per_seed"].items()) + ").",
+             f"- Tumbling (intervals: exact binomial): {describe_senses(pooled)}", _ratio_line(pooled), ""]
+    for cmp in comparisons:
+        lines += [f"## Seed {cmp['seed']}", "",
+                  f"`{cmp['records']['coarse']}` at {h['coarse']:g} um and `{cmp['records']['fine']}` at "
+                  f"{h['fine']:g} um, {len(cmp['members'])} members.", "", *_table_lines(cmp), ""]
+    lines.append(TURN_SIGN)
     write_text_atomic(output, "\n".join(lines) + "\n")
     return output

@@ -11,9 +11,10 @@ the measured figures, with its distributions and a JSON of the figures and of ev
 ``--join`` adds the members of earlier records of other shares of the same sample (run as
 ``--members`` shares in other jobs or sessions).
 
-``erosim report spacing COARSE.json FINE.json -o docs/NAME.md``: the members two sample records of
-one sample share, run at two spacings, side by side (what the finer spacing changes, impact by
-impact, where a whole sample at it costs too much).
+``erosim report spacing COARSE.json FINE.json [C2 F2 ...] -o docs/NAME.md``: the members two
+sample records of one sample share, run at two spacings, side by side (what the finer spacing
+changes, impact by impact, where a whole sample at it costs too much); with pairs of several
+samples, also taken together.
 
 ``erosim report overview REPORT.json ... RECORD.json ... -o docs/validation.md``: the validation
 report, one page over the records kept in docs/: each goal of the validation against erosim's
@@ -35,11 +36,11 @@ def add_parser(sub):
     p.add_argument("kind", choices=["validation", "fidelity", "sample", "spacing", "overview"],
                    help="validation: one report in detail; fidelity: several rungs side by side; "
                         "sample: a sample_3d ensemble directory; spacing: two sample records of one sample at two "
-                        "spacings, member by member; overview: the validation report over "
+                        "spacings, member by member (pairs of several samples: also together); overview: the validation report over "
                         "validate reports (the first is the stated rung) and sample records")
     p.add_argument("report", nargs="+",
                    help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory; "
-                        "spacing: two sample records (their JSON); overview: validate reports and the JSON of sample records, in any mix)")
+                        "spacing: two sample records (their JSON), or pairs of them, COARSE FINE COARSE FINE ...; overview: validate reports and the JSON of sample records, in any mix)")
     p.add_argument("--notes", help="sample: a Markdown file whose lines go under Notes (default: keep the earlier ones)")
     p.add_argument("--join", action="append", default=[],
                    help="sample: an earlier record (its JSON) of another share of the same sample, whose members "
@@ -88,15 +89,20 @@ def main(args) -> int:
         print(f"erosim report: {out}")
         return 0
     if args.kind == "spacing":
-        if len(args.report) != 2:
-            raise ValueError(f"erosim report spacing: give two sample records (got {len(args.report)})")
+        if len(args.report) < 2 or len(args.report) % 2:
+            raise ValueError("erosim report spacing: give two sample records of one sample, or pairs of them "
+                             f"(COARSE FINE COARSE FINE ...) for several samples (got {len(args.report)})")
         records = []
         for name in args.report:
             data = read_json(name)
             if not validation_overview.is_sample_record(data):
                 raise ValueError(f"{name}: not a sample record of erosim report sample (no 'member_figures')")
             records.append((Path(name).name, data))
-        out = spacing_compared.markdown(*records, Path(args.output), args.title)
+        if len(records) == 2:
+            out = spacing_compared.markdown(*records, Path(args.output), args.title)
+        else:
+            pairs = list(zip(records[::2], records[1::2]))
+            out = spacing_compared.markdown_pooled(pairs, Path(args.output), args.title)
         print(f"erosim report: {out}")
         return 0
     if args.kind == "overview":
