@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 from scipy.stats import binomtest
 
 from ..atomic import write_text_atomic
@@ -321,8 +322,6 @@ def _ratio_cell(record: dict) -> str:
 def _mass_lines(records: list[dict]) -> list[str]:
     """How closely crater volume follows the particle's mass over all the samples' members of each
     angle, which says how much of the spread of sample means is the luck of the particles drawn."""
-    import numpy as np
-
     parts = []
     for angle in dict.fromkeys(rec["alpha_deg"] for rec in records):
         pairs = [mass_and_volume(rec) for rec in records if rec["alpha_deg"] == angle]
