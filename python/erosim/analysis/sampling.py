@@ -33,11 +33,7 @@ def spread_of_sample_means(values, samples: int = 3, size: int | None = None, to
     particle's mass), each sample's estimate is the ratio estimate (:func:`ratio_estimate`) in
     place of its plain mean; the known mean scales every estimate alike, so the spread needs only
     the ratios."""
-    v = np.asarray(values, dtype=float)
-    if v.ndim != 1 or len(v) < 2:
-        raise ValueError(f"spread_of_sample_means: needs at least two values, got {v.size}")
-    if not np.all(np.isfinite(v)) or np.any(v < 0):
-        raise ValueError("spread_of_sample_means: values must be finite and not negative (volumes, depths)")
+    v = _values(values, "spread_of_sample_means")
     x = None if auxiliary is None else _auxiliary(auxiliary, len(v), "spread_of_sample_means")
     if samples < 2:
         raise ValueError(f"spread_of_sample_means: samples = {samples}, must be 2 or more")
@@ -63,6 +59,16 @@ def spread_of_sample_means(values, samples: int = 3, size: int | None = None, to
                                                  if math.isfinite(median) else None)}
 
 
+def _values(values, caller: str) -> np.ndarray:
+    """The values as a 1D array of at least two finite, non-negative numbers, or a ValueError naming the caller."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or len(v) < 2:
+        raise ValueError(f"{caller}: needs at least two values, got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ValueError(f"{caller}: values must be finite and not negative (volumes, depths)")
+    return v
+
+
 def _auxiliary(auxiliary, n: int, caller: str) -> np.ndarray:
     """The auxiliary values as an array of n finite positive numbers, or a ValueError naming the caller."""
     x = np.asarray(auxiliary, dtype=float)
@@ -82,11 +88,7 @@ def ratio_estimate(values, auxiliary, auxiliary_mean: float) -> dict:
     particles no longer reads as one of deep craters.  Its standard error is the large-sample
     one, from the residuals about the ratio, sqrt(sum (v - R x)^2 / (n (n - 1))); with values in
     exact proportion it is zero."""
-    v = np.asarray(values, dtype=float)
-    if v.ndim != 1 or len(v) < 2:
-        raise ValueError(f"ratio_estimate: needs at least two values, got {v.size}")
-    if not np.all(np.isfinite(v)) or np.any(v < 0):
-        raise ValueError("ratio_estimate: values must be finite and not negative (volumes, depths)")
+    v = _values(values, "ratio_estimate")
     x = _auxiliary(auxiliary, len(v), "ratio_estimate")
     if not (math.isfinite(auxiliary_mean) and auxiliary_mean > 0):
         raise ValueError(f"ratio_estimate: auxiliary_mean = {auxiliary_mean}, must be finite and positive")

@@ -225,6 +225,7 @@ def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tu
 def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str], list[tuple]]:
     ref = sample_reference()
     low, high = ref["crater_depths_um"]
+    powder = powder_mean_mass_kg()
     records = sorted(records, key=lambda t: (-t[1]["alpha_deg"], t[1].get("seed", 0)))
     names = [sample_name(rec, records) for _, rec in records]
     lines = ["## Isolated impacts of the alumina sample", "",
@@ -261,16 +262,16 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
               "| removing material | " + " | ".join(f"{100 * rec['fraction_removing_material']:.0f} %"
                                                    for _, rec in records) + " |",
               "| mean particle mass (ug), against the powder's | " + " | ".join(
-                  _mass_cell(rec) for _, rec in records) + " |",
+                  _mass_cell(rec, powder) for _, rec in records) + " |",
               "| crater volume per unit erodent mass x the powder's mean mass (um^3) | " + " | ".join(
-                  _ratio_cell(rec) for _, rec in records) + " |",
+                  _ratio_cell(rec, powder) for _, rec in records) + " |",
               "| members done | " + " | ".join(f"{rec['members']} of {rec['members_planned']}"
                                               for _, rec in records) + " |",
               "| spacing (um) | " + " | ".join(f"{rec['spacing_um']:g}" for _, rec in records) + " |",
               "| wall s a member | " + " | ".join(
                   _num((rec.get("wall_seconds_per_member") or {}).get("mean")) for _, rec in records) + " |",
               ""]
-    lines += _mass_lines([rec for _, rec in records])
+    lines += _mass_lines([rec for _, rec in records], powder)
     lines += _pooled_tumbling_lines([rec for _, rec in records])
     for (src, rec), name in zip(records, names):
         md = Path(src).with_suffix(".md")
@@ -296,30 +297,30 @@ def _sample_lines(records: list[tuple[str, dict]], out: Path) -> tuple[list[str]
         same = [rec for _, rec in records if rec["alpha_deg"] == angle]
         goals.append(agreement_goal(same, int(ref["samples"])))
         if len(same) > 1:
-            goals.append(ratio_agreement_goal(same, int(ref["samples"])))
+            goals.append(ratio_agreement_goal(same, int(ref["samples"]), powder))
     return lines, goals
 
 
-def _mass_cell(record: dict) -> str:
+def _mass_cell(record: dict, powder: float) -> str:
     """'5.02 (+1.4 %)': the mean erodent mass of the members done, in ug, and how far it lies from the
-    powder's mean particle mass."""
+    powder's mean particle mass ``powder`` (kg)."""
     _, masses = mass_and_volume(record)
     if not masses:
         return "-"
-    mean, powder = sum(masses) / len(masses), powder_mean_mass_kg()
+    mean = sum(masses) / len(masses)
     return f"{mean * 1e9:.2f} ({100 * (mean / powder - 1):+.1f} %)"
 
 
-def _ratio_cell(record: dict) -> str:
+def _ratio_cell(record: dict, powder: float) -> str:
     """The ratio estimate of the mean crater volume and its standard error, '-' below two members."""
     volumes, masses = mass_and_volume(record)
     if len(volumes) < 2:
         return "-"
-    r = ratio_estimate(volumes, masses, powder_mean_mass_kg())
+    r = ratio_estimate(volumes, masses, powder)
     return _num(r["mean"]) + ("" if r["se_percent"] is None else f" ({r['se_percent']:.1f} %)")
 
 
-def _mass_lines(records: list[dict]) -> list[str]:
+def _mass_lines(records: list[dict], powder: float) -> list[str]:
     """How closely crater volume follows the particle's mass over all the samples' members of each
     angle, which says how much of the spread of sample means is the luck of the particles drawn."""
     parts = []
@@ -337,7 +338,7 @@ def _mass_lines(records: list[dict]) -> list[str]:
     return [f"Crater volume against particle mass, correlation over the samples' members: {'; '.join(parts)}. "
             "A sample that drew heavier particles than the powder's mean (the row of particle masses) has larger "
             "craters on average for that reason alone. The ratio estimate, the sample's crater volume per unit "
-            f"erodent mass times the powder's mean particle mass ({powder_mean_mass_kg() * 1e9:.2f} ug: the mean "
+            f"erodent mass times the powder's mean particle mass ({powder * 1e9:.2f} ug: the mean "
             "area and thickness of the powder data times the density), takes that out; what spread is left comes "
             "from the shapes, orientations and speeds drawn.", ""]
 
@@ -375,6 +376,16 @@ def sample_name(record: dict, records: list[tuple[str, dict]]) -> str:
     return f"{record['alpha_deg']:g} deg" + (f", seed {record.get('seed')}" if len(same) > 1 else "")
 
 
+def _spread(means: list[float]) -> float:
+    """Largest over smallest less one; infinite beside a zero mean."""
+    return max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
+
+
+def _judged(samples: list[dict], wanted: int) -> bool:
+    """Whether an agreement goal gets its verdict: ``wanted`` samples given and all of them complete."""
+    return all(is_complete(r) for r in samples) and len(samples) >= wanted
+
+
 def agreement_goal(samples: list[dict], wanted: int) -> tuple:
     """The goal that ``wanted`` independent samples of one angle agree in mean crater volume within
     SAMPLE_AGREEMENT: the spread of their means (largest over smallest less one) where two or more
@@ -393,7 +404,7 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
         return (*goal, text, "-", None)
     stats = [r["crater_volume_um3"] for r in samples]
     means = [v["mean"] for v in stats]
-    spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
+    spread = _spread(means)
     sds = [v.get("sd") or 0.0 for v in stats]
     sizes = [v.get("n") or r["members"] for v, r in zip(stats, samples)]
     p = means_differ_p(means, sds, sizes)
@@ -403,16 +414,16 @@ def agreement_goal(samples: list[dict], wanted: int) -> tuple:
                 f"; together: {format_figure(pooled['mean'])} um^3 over {pooled['n']} members (se {pooled['se_percent']:.1f} %)")
     text = (", ".join(f"seed {r.get('seed')}: {format_figure(m)} um^3 ({r['members']} of {r['members_planned']})"
                       for r, m in zip(samples, means)) + f"; spread {100 * spread:.1f} %" + noise + together)
-    judged = all(is_complete(r) for r in samples) and len(samples) >= wanted
-    return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
+    return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if _judged(samples, wanted) else None)
 
 
-def ratio_agreement_goal(samples: list[dict], wanted: int) -> tuple:
+def ratio_agreement_goal(samples: list[dict], wanted: int, powder: float) -> tuple:
     """The agreement goal on the samples' ratio estimates (crater volume per unit erodent mass
     times the powder's mean particle mass) in place of their plain means: what samples would give
     whose particles' mean mass were the powder's.  With the bootstrap of the members of all the
-    samples together: how often ``wanted`` samples of that size would have estimates this close."""
-    angle, powder = samples[0]["alpha_deg"], powder_mean_mass_kg()
+    samples together: how often ``wanted`` samples of that size would have estimates this close.
+    ``powder``: the powder's mean particle mass (kg, :func:`powder_mean_mass_kg`)."""
+    angle = samples[0]["alpha_deg"]
     goal = (f"{wanted} samples at {angle:g} deg: mean crater volumes agree, each per unit erodent mass (ratio "
             "estimate)", f"within {100 * SAMPLE_AGREEMENT:g} % (largest over smallest)")
     pairs = [mass_and_volume(r) for r in samples]
@@ -420,7 +431,7 @@ def ratio_agreement_goal(samples: list[dict], wanted: int) -> tuple:
         return (*goal, "-", "-", None)
     estimates = [ratio_estimate(v, m, powder) for v, m in pairs]
     means = [e["mean"] for e in estimates]
-    spread = max(means) / min(means) - 1.0 if min(means) > 0 else float("inf")
+    spread = _spread(means)
     size = max(r["members_planned"] for r in samples)
     boot = spread_of_sample_means([x for v, _ in pairs for x in v], samples=wanted, size=size,
                                   tolerance=SAMPLE_AGREEMENT, auxiliary=[x for _, m in pairs for x in m])
@@ -430,8 +441,7 @@ def ratio_agreement_goal(samples: list[dict], wanted: int) -> tuple:
             + f"; spread {100 * spread:.1f} %; {wanted} samples of {size} within {boot['tolerance_percent']:g} % in "
               f"{100 * boot['fraction_within_tolerance']:.0f} % of draws (bootstrap of the "
               f"{sum(len(v) for v, _ in pairs)} members; {boot['median_spread_percent']:.0f} % apart half the time)")
-    judged = all(is_complete(r) for r in samples) and len(samples) >= wanted
-    return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if judged else None)
+    return (*goal, text, "-", (spread <= SAMPLE_AGREEMENT) if _judged(samples, wanted) else None)
 
 
 def markdown(reports: list[tuple[str, dict]], records: list[tuple[str, dict]], cases_csv, out,
