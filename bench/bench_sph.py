@@ -2,7 +2,8 @@
 
 Runs bench/sph_solid_block.lmp and bench/machdyn_block.lmp (a copy of the brief's peer input)
 on 1 and 2 MPI ranks, prints particle-steps per second, the ratio ours/peer and the 2-rank
-parallel efficiency, and writes bench/results.json.  A benchmark, not a test: figures depend
+parallel efficiency, and writes bench/results.json.  Also the 2D block with the artificial
+stress (bench/sph_solid_block_2d.lmp, the validation rows' settings) on 1 rank.  A benchmark, not a test: figures depend
 on the machine.
 """
 
@@ -19,6 +20,7 @@ from erosim.launch.local import run_lammps
 
 HERE = Path(__file__).resolve().parent
 OURS = HERE / "sph_solid_block.lmp"
+OURS_2D = HERE / "sph_solid_block_2d.lmp"
 PEER = HERE / "machdyn_block.lmp"
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
@@ -46,19 +48,27 @@ def main(argv=None) -> int:
     parser.add_argument("-o", "--output", default=str(HERE / "results.json"))
     args = parser.parse_args(argv)
 
+    def best_of(script: Path, nprocs: int, tag: str) -> dict:
+        runs = [particle_steps_per_second(script, nprocs, args.steps, Path(tmp) / f"{tag}_{k}")
+                for k in range(args.repeat)]
+        return max(runs, key=lambda r: r["rate"])
+
     results, details = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         for name, script in (("ours", OURS), ("peer", PEER)):
             for np_ in (1, 2):
-                best = None
-                for k in range(args.repeat):
-                    r = particle_steps_per_second(script, np_, args.steps, Path(tmp) / f"{name}{np_}_{k}")
-                    best = r if best is None or r["rate"] > best["rate"] else best
+                best = best_of(script, np_, f"{name}{np_}")
                 results[f"{name}_{np_}"] = best["rate"]
                 details[f"{name}_{np_}"] = best
                 print(f"{name:4s} {np_} rank(s): {best['rate']:.3e} particle-steps/s "
                       f"({best['atoms']} atoms, {best['steps']} steps, {best['seconds']:.2f} s, "
                       f"{best['neighbours_per_atom']} neighbours/atom in the list)")
+        # the 2D block with the artificial stress (the validation rows' settings), one rank, no peer
+        best = best_of(OURS_2D, 1, "ours2d")
+        results["ours_2d_1"] = best["rate"]
+        details["ours_2d_1"] = best
+        print(f"ours 2D, artificial stress, 1 rank: {best['rate']:.3e} particle-steps/s ({best['atoms']} atoms, "
+              f"{best['steps']} steps, {best['seconds']:.2f} s)")
     results["ratio_1"] = results["ours_1"] / results["peer_1"]
     results["ratio_2"] = results["ours_2"] / results["peer_2"]
     eff_ours = results["ours_2"] / (2 * results["ours_1"])

@@ -221,3 +221,25 @@ def test_missing_comm_velocity_is_reported(lammps, tmp_path):
     script.write_text(script.read_text().replace("comm_modify vel yes\n", ""))
     result = lammps(script, check=False)
     assert "comm_modify vel yes" in result.error_message()
+
+
+# ---------------------------------------------------------------- artificial stress weight
+
+def test_integer_exponent_of_the_artificial_stress_weight_matches_pow(lammps, tmp_path):
+    """The weight (W/W(dx))^n of an integer n is taken by multiplication, any other n by pow():
+    n = 4 and n = 4 + 1e-9 (the pow path, a weight smaller by a factor (W/W(dx))^1e-9, within
+    1e-8 of 1 over the kernel support) must give the same run to 1e-7 of the largest velocity,
+    while n = 3 moves it by far more, so that the comparison can tell the weights apart."""
+    tail = """
+        fix 1 all sph/solid/integrate cfl 0.25
+        run 150
+        write_dump all custom final.dump id x y z vx vy vz d_sph_eas modify format float %.17g sort id
+        """
+    runs = {}
+    for n in ("4", "4.000000001", "3"):
+        script = _block(tmp_path, tail, pair_extra=f"artificial_stress 0.3 {n} 1.0e-4")
+        runs[n] = _dump(lammps(script, subdir=f"n{n}") / "final.dump")
+    assert np.max(np.abs(runs["4"][:, 7])) > 0.0          # the artificial stress did work
+    scale = np.max(np.abs(runs["4"][:, 4:7]))
+    assert np.max(np.abs(runs["4"][:, 4:7] - runs["4.000000001"][:, 4:7])) < 1e-7 * scale
+    assert np.max(np.abs(runs["4"][:, 4:7] - runs["3"][:, 4:7])) > 1e-4 * scale

@@ -20,6 +20,7 @@
 #include "sph_solid_fault.h"
 
 #include "guards/tensile_clump.h"
+#include "material/power.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -61,7 +62,8 @@ PairSPHSolid::PairSPHSolid(LAMMPS *lmp) :
     Pair(lmp), h(0.0), kernel_kind(erosim::KernelKind::WendlandC2), correction_flag(1),
     av_alpha(1.0), av_beta(2.0), av_switch(SWITCH_VOLUMETRIC), as_flag(0), as_eps(0.3), as_n(4.0), as_spacing(0.0), clump_flag(0), clump_fraction(0.3), clump_spacing(0.0), clump_rsq(0.0), xsph_flag(0),
     xsph_eps(0.0), cut_global(0.0), w_spacing(1.0), nmax(0), grad(nullptr), fwd(nullptr),
-    acc2(nullptr), mass(nullptr), csound(nullptr), xsph_dv(nullptr), comm_stage(COMM_GRAD),
+    acc2(nullptr), mass(nullptr), csound(nullptr), xsph_dv(nullptr), npair_max(0), pair_j(nullptr),
+    pair_fac(nullptr), pair_end(nullptr), inum_max(0), comm_stage(COMM_GRAD),
     compute_seconds(0.0), stress_index(-1), state_index_ok(0)
 {
   restartinfo = 1;
@@ -88,6 +90,9 @@ PairSPHSolid::~PairSPHSolid()
   memory->destroy(mass);
   memory->destroy(csound);
   memory->destroy(xsph_dv);
+  memory->destroy(pair_j);
+  memory->destroy(pair_fac);
+  memory->destroy(pair_end);
 }
 
 /* ----------------------------------------------------------------------
@@ -124,6 +129,11 @@ void PairSPHSolid::compute(int eflag, int vflag)
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  int nlisted = 0;
+  for (int ii = 0; ii < inum; ii++) nlisted += numneigh[ilist[ii]];
+  grow_pairs(inum, nlisted);
+  int npair = 0;
+
   // ---- pass A: velocity gradient sums
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -139,6 +149,8 @@ void PairSPHSolid::compute(int eflag, int vflag)
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2) continue;
       const double fac = kernel.gradient_factor(sqrt(rsq));
+      pair_j[npair] = j;
+      pair_fac[npair++] = fac;
       const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
       // (x_j - x_i) (x) g_ij = -(d (x) g); symmetric
       const double a0 = -dx * gx, a1 = -dy * gy, a2 = -dz * gz;
@@ -160,6 +172,7 @@ void PairSPHSolid::compute(int eflag, int vflag)
         gj[12] += mi * dvz * gx; gj[13] += mi * dvz * gy; gj[14] += mi * dvz * gz;
       }
     }
+    pair_end[ii] = npair;
   }
   busy += MPI_Wtime() - t_start;
   if (newton) {
@@ -335,6 +348,7 @@ void PairSPHSolid::compute(int eflag, int vflag)
   t_start = MPI_Wtime();
   const double hh = h;
   const double eta2 = 0.01 * h * h;
+  const int as_n_int = erosim::integer_exponent(as_n);
   erosim::ParticleFault clump;    // tag: particle i, code: its partner j, value: r / spacing
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -344,20 +358,18 @@ void PairSPHSolid::compute(int eflag, int vflag)
     const double *fi = fwd[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
     double *acci = acc2[i];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+    const int kend = pair_end[ii];
+    for (int k = ii > 0 ? pair_end[ii - 1] : 0; k < kend; k++) {
+      // the pairs of pass A, within the support, with its kernel factor: positions have not moved
+      const int j = pair_j[k];
       const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2) continue;
-      const double r = sqrt(rsq);
-      const double fac = kernel.gradient_factor(r);
+      const double fac = pair_fac[k];
       const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
       const double *fj = fwd[j];
       // tensile-instability clumping: one compare per pair, almost never true
       if (rsq < clump_rsq && fi[FWD_CLUMP] > 0.5 && fj[FWD_CLUMP] > 0.5)
-        clump.record(tag[i], static_cast<int>(tag[j]), r / clump_spacing, x[i]);
+        clump.record(tag[i], static_cast<int>(tag[j]), sqrt(rsq) / clump_spacing, x[i]);
       const double mj = mass[j];
       const double mm = mi * mj;
 
@@ -372,9 +384,8 @@ void PairSPHSolid::compute(int eflag, int vflag)
       // artificial stress, its work goes to internal energy
       double w = -1.0;
       if (as_flag) {
-        w = kernel.value(r);
-        const double ratio = w / w_spacing;
-        const double fn = pow(ratio, as_n);
+        w = kernel.value(sqrt(rsq));
+        const double fn = erosim::power(w / w_spacing, as_n, as_n_int);
         const double *ri = fi + FWD_R, *rj = fj + FWD_R;
         const double rxx = fn * (ri[0] + rj[0]), ryy = fn * (ri[1] + rj[1]), rzz = fn * (ri[2] + rj[2]);
         const double rxy = fn * (ri[3] + rj[3]), rxz = fn * (ri[4] + rj[4]), ryz = fn * (ri[5] + rj[5]);
@@ -406,7 +417,7 @@ void PairSPHSolid::compute(int eflag, int vflag)
       }
 
       if (xsph_flag) {
-        if (w < 0.0) w = kernel.value(r);
+        if (w < 0.0) w = kernel.value(sqrt(rsq));
         const double s = 2.0 * w / (fi[9] + fj[9]);
         acci[2] -= mj * s * dvx;
         acci[3] -= mj * s * dvy;
@@ -506,6 +517,26 @@ void PairSPHSolid::grow_scratch()
   memory->create(xsph_dv, 3 * nmax, "sph/solid:xsph");
   memset(xsph_dv, 0, sizeof(double) * 3 * nmax);
   memset(csound, 0, sizeof(double) * nmax);
+}
+
+/* ----------------------------------------------------------------------
+   room for the pairs of one step: inum ilist entries, at most npairs pairs
+------------------------------------------------------------------------- */
+
+void PairSPHSolid::grow_pairs(int inum, int npairs)
+{
+  if (inum > inum_max) {
+    inum_max = inum;
+    memory->destroy(pair_end);
+    memory->create(pair_end, inum_max, "sph/solid:pair_end");
+  }
+  if (npairs > npair_max) {
+    npair_max = npairs + npairs / 16;    // room to grow before the next reallocation
+    memory->destroy(pair_j);
+    memory->destroy(pair_fac);
+    memory->create(pair_j, npair_max, "sph/solid:pair_j");
+    memory->create(pair_fac, npair_max, "sph/solid:pair_fac");
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -971,7 +1002,8 @@ void *PairSPHSolid::extract(const char *str, int &dim)
 
 double PairSPHSolid::memory_usage()
 {
-  return static_cast<double>(nmax) * (NGRAD + NFWD + NACC2 + 5) * sizeof(double);
+  return static_cast<double>(nmax) * (NGRAD + NFWD + NACC2 + 5) * sizeof(double) +
+      static_cast<double>(npair_max) * (sizeof(int) + sizeof(double)) + static_cast<double>(inum_max) * sizeof(int);
 }
 
 /* ----------------------------------------------------------------------

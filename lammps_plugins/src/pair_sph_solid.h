@@ -81,6 +81,13 @@ class PairSPHSolid : public Pair {
   double *mass;       // per-atom mass (rmass or per-type mass), local + ghost
   double *csound;     // signal speed of local atoms
   double *xsph_dv;    // XSPH velocity correction of local atoms (3 per atom)
+  // the pairs within the kernel support that the gradient pass found, for the force pass: the
+  // neighbour list also holds the skin's pairs, and the kernel gradient need not be evaluated twice
+  int npair_max;
+  int *pair_j;        // neighbour index of each pair, grouped by ilist entry
+  double *pair_fac;   // its kernel gradient factor (dW/dr)/r
+  int *pair_end;      // one past the last pair of each ilist entry, sized inum_max
+  int inum_max;
   int comm_stage;     // which array the comm callbacks move
   double compute_seconds;    // this rank's smoothed compute time per step, MPI waits excluded
 
@@ -91,6 +98,7 @@ class PairSPHSolid : public Pair {
 
   void allocate();
   void grow_scratch();
+  void grow_pairs(int inum, int npairs);
   void create_state_fix();
   void find_state_vectors();
   void parse_material(int itype, int narg, char **arg, int iarg);

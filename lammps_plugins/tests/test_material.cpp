@@ -1,10 +1,12 @@
 // Unit tests of the pure material laws in src/material (no LAMMPS).
 #include "material/kernel.h"
 #include "material/material_point.h"
+#include "material/power.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace erosim;
 
@@ -97,6 +99,31 @@ TEST(FlowStress, JohnsonCookByHand)
   EXPECT_DOUBLE_EQ(flow_stress(p, 0.2, 1.0e4, 1000.0), 0.0);
   // below the reference temperature no extra hardening
   EXPECT_DOUBLE_EQ(thermal_factor(p, 200.0), 1.0);
+}
+
+TEST(FlowStress, UnstrainedPointTakesTheInitialYieldStress)
+{
+  // ep = 0 skips the power: the static flow stress is A, exactly, and its slope (for Newton) is
+  // the capped one of a tiny strain, as before the shortcut
+  const StrengthParams p = al6061().strength;
+  double slope = 0.0;
+  EXPECT_EQ(static_flow_stress(p, 0.0, &slope), p.A);
+  EXPECT_NEAR(slope, p.B * p.n * std::pow(1.0e-12, p.n - 1.0), 1e-12 * slope);
+  EXPECT_EQ(static_flow_stress(p, -1.0e-9), p.A);
+  EXPECT_NEAR(static_flow_stress(p, 1.0e-6), p.A + p.B * std::pow(1.0e-6, p.n), 1e-3);
+}
+
+TEST(Power, IntegerExponentsByMultiplicationOthersByPow)
+{
+  EXPECT_EQ(integer_exponent(4.0), 4);
+  EXPECT_EQ(integer_exponent(1.0), 1);
+  EXPECT_EQ(integer_exponent(2.5), 0);
+  EXPECT_EQ(integer_exponent(0.0), 0);
+  // 0.3^4 = 0.0081 by hand; within two roundings of pow
+  EXPECT_NEAR(power(0.3, 4.0, integer_exponent(4.0)), 0.0081, 1e-17);
+  for (double x : {0.0, 1e-3, 0.37, 0.999, 1.0, 1.7})
+    EXPECT_NEAR(power(x, 4.0, 4), std::pow(x, 4.0), 4.0 * std::numeric_limits<double>::epsilon() * std::pow(x, 4.0));
+  EXPECT_EQ(power(0.37, 2.5, integer_exponent(2.5)), std::pow(0.37, 2.5));
 }
 
 TEST(FlowStress, CowperSymondsByHand)

@@ -52,7 +52,7 @@ inline double static_flow_stress(const StrengthParams &p, double ep, double *dsi
     if (dsig_dep) *dsig_dep = 0.0;
     return p.A + (p.n == 0.0 ? p.B : 0.0);
   }
-  const double en = std::pow(e, p.n);
+  const double en = (e > 0.0) ? std::pow(e, p.n) : 0.0;    // exact: n > 0 here; most points never yield
   if (dsig_dep) {
     // d/dep (B ep^n) is unbounded at ep = 0 for n < 1; cap it at a tiny strain for Newton.
     const double ee = std::max(e, 1.0e-12);
