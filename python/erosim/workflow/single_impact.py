@@ -48,6 +48,9 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
     log = _log_of(script)
     argv = build_argv(script, nprocs=nprocs, log_file=log, screen=True)
     finished_marker(run_dir, script).unlink(missing_ok=True)     # a rerun is not finished until it ends
+    # the software LAMMPS runs with, read now: versions.json holds that of prepare(), and a member
+    # of an ensemble may start hours later, after the plugin was rebuilt
+    launched_with = versions()
     start = time.perf_counter()
     cpu_before = _children_cpu_seconds()
     with open(run_dir / "lammps.out", "a") as out:
@@ -72,7 +75,8 @@ def run(run_dir: Path, nprocs: int = 1, progress: bool = True, max_time_s: float
     cpu = _children_cpu_seconds() - cpu_before
     # written only after LAMMPS exited cleanly: every output it wrote is complete and flushed
     write_json_atomic(finished_marker(run_dir, script),
-                      {"script": script, "argv": argv, "nprocs": nprocs, "wall_seconds": wall, "cpu_seconds": cpu})
+                      {"script": script, "argv": argv, "nprocs": nprocs, "wall_seconds": wall, "cpu_seconds": cpu,
+                       "versions": launched_with})
     checkpoint.remove_checkpoints(run_dir)        # the run has ended: nothing to continue from
     return wall
 
