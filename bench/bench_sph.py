@@ -3,8 +3,8 @@
 Runs bench/sph_solid_block.lmp and bench/machdyn_block.lmp (a copy of the brief's peer input)
 on 1 and 2 MPI ranks, prints particle-steps per second, the ratio ours/peer and the 2-rank
 parallel efficiency, and writes bench/results.json.  Also the 2D block with the artificial
-stress (bench/sph_solid_block_2d.lmp, the validation rows' settings) on 1 rank.  A benchmark, not a test: figures depend
-on the machine.
+stress (bench/sph_solid_block_2d.lmp, the validation rows' settings) on 1 rank.  A benchmark,
+not a test: figures depend on the machine.
 """
 
 from __future__ import annotations

@@ -13,7 +13,8 @@ inline int integer_exponent(double n)
 }
 
 // x^n, by repeated multiplication where n_int = integer_exponent(n) > 0: the force pass takes
-// one power per pair, and pow() cost about a fifth of it
+// one power per pair, and with pow() the 2D block with the artificial stress ran about a third
+// slower (docs/pair_sph_solid.md, Cost)
 inline double power(double x, double n, int n_int)
 {
   if (n_int <= 0) return std::pow(x, n);
