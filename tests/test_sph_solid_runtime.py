@@ -119,6 +119,60 @@ def test_momentum_and_energy_conserved_in_free_block(lammps):
     assert abs(mass * dump[:, 4].sum()) < 1e-10 * abs(p0)
 
 
+BLOCK_2D = """
+units si
+dimension 2
+boundary s s p
+atom_style atomic
+atom_modify map array
+comm_modify vel yes
+lattice sq 1.0e-4
+region box block 0 8 0 10 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+mass 1 $(2800*1e-8)
+pair_style sph/solid 1.2e-4 {pair_extra}
+pair_coeff 1 1 density 2800 shear 26e9 eos mie_gruneisen 5240 1.4 1.97 &
+  strength johnson_cook 335e6 85e6 0.11 1.0 296 925 rate cowper_symonds 6500 4 &
+  thermal 885 0.9 damage johnson_cook -0.77 1.45 -0.47 0.0 1.6 1.0
+neighbor 3.0e-5 bin
+region top block INF INF 7.5 INF INF INF
+group top region top
+velocity top set 0 -300.0 0 units box
+fix integrate all sph/solid/integrate cfl 0.3
+thermo 20
+thermo_style custom step time dt ke pe etotal
+run 300
+write_dump all custom final.dump id x y z vx vy vz fx fy fz modify sort id format float %.17g
+"""
+
+
+@pytest.mark.parametrize("pair_extra, held_after_start", [("", 0.002), ("artificial_stress 0.3 4 1.0e-4", 0.03)],
+                         ids=["plain", "artificial-stress"])
+def test_plane_strain_block_conserves_momentum_and_energy(lammps, tmp_path, pair_extra, held_after_start):
+    """The 2D passes leave out the z terms, so they must still conserve what the 3D ones do: a
+    plane-strain block (every model on) hit by a layer at 300 m/s keeps its linear momentum to
+    1e-10 (pair forces equal and opposite), its z velocities and forces exactly zero, and its
+    total energy, after the impulsive start's loss (1.2 % of the kinetic energy by step 20, as
+    in 3D), to 0.2 % (plain; measured 0.03 %) and 3 % (with the artificial stress, whose steep
+    weight lets it drift; measured 1.8 %).  A force pass that dropped or mis-signed an in-plane
+    term breaks the balance between the stress power of the gradient pass and the work of the
+    forces, which the energy shows (scaling one in-plane stress term by 0.9 gains 4.3 %)."""
+    script = tmp_path / "in.block2d"
+    script.write_text(textwrap.dedent(BLOCK_2D.format(pair_extra=pair_extra)))
+    run = lammps(script)
+    table = read_thermo(run / "log.lammps")[-1]
+    ke0, etot = table["KinEng"][0], table["TotEng"]
+    assert abs(etot[1] - etot[0]) < 0.02 * ke0                 # the impulsive start (step 20)
+    assert np.max(np.abs(etot[1:] - etot[1])) < held_after_start * ke0
+    dump = _dump(run / "final.dump")
+    mass = 2800.0 * 1e-8
+    p0 = -2.0 * ke0 / 300.0
+    assert mass * dump[:, 5].sum() == pytest.approx(p0, rel=1e-10)
+    assert abs(mass * dump[:, 4].sum()) < 1e-10 * abs(p0)
+    assert np.all(dump[:, 3] == 0.0) and np.all(dump[:, 6] == 0.0) and np.all(dump[:, 9] == 0.0)
+
+
 # ---------------------------------------------------------------- fault guard
 
 BLOCK = """

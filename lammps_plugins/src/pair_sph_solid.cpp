@@ -63,7 +63,7 @@ PairSPHSolid::PairSPHSolid(LAMMPS *lmp) :
     av_alpha(1.0), av_beta(2.0), av_switch(SWITCH_VOLUMETRIC), as_flag(0), as_eps(0.3), as_n(4.0), as_spacing(0.0), clump_flag(0), clump_fraction(0.3), clump_spacing(0.0), clump_rsq(0.0), xsph_flag(0),
     xsph_eps(0.0), cut_global(0.0), w_spacing(1.0), nmax(0), grad(nullptr), fwd(nullptr),
     acc2(nullptr), mass(nullptr), csound(nullptr), xsph_dv(nullptr), npair_max(0), pair_j(nullptr),
-    pair_fac(nullptr), pair_end(nullptr), inum_max(0), comm_stage(COMM_GRAD),
+    pair_fac(nullptr), pair_w(nullptr), npair_w_max(0), pair_end(nullptr), inum_max(0), comm_stage(COMM_GRAD),
     compute_seconds(0.0), stress_index(-1), state_index_ok(0)
 {
   restartinfo = 1;
@@ -92,6 +92,7 @@ PairSPHSolid::~PairSPHSolid()
   memory->destroy(xsph_dv);
   memory->destroy(pair_j);
   memory->destroy(pair_fac);
+  memory->destroy(pair_w);
   memory->destroy(pair_end);
 }
 
@@ -106,8 +107,6 @@ void PairSPHSolid::compute(int eflag, int vflag)
   grow_scratch();
 
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
   int *type = atom->type;
   tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
@@ -127,53 +126,14 @@ void PairSPHSolid::compute(int eflag, int vflag)
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
 
   int nlisted = 0;
   for (int ii = 0; ii < inum; ii++) nlisted += numneigh[ilist[ii]];
-  grow_pairs(inum, nlisted);
-  int npair = 0;
+  grow_pairs(inum, nlisted, as_flag || xsph_flag);
 
   // ---- pass A: velocity gradient sums
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
-    const double mi = mass[i];
-    double *gi = grad[i];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2) continue;
-      const double fac = kernel.gradient_factor(sqrt(rsq));
-      pair_j[npair] = j;
-      pair_fac[npair++] = fac;
-      const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
-      // (x_j - x_i) (x) g_ij = -(d (x) g); symmetric
-      const double a0 = -dx * gx, a1 = -dy * gy, a2 = -dz * gz;
-      const double a3 = -dx * gy, a4 = -dx * gz, a5 = -dy * gz;
-      const double dvx = v[j][0] - vxi, dvy = v[j][1] - vyi, dvz = v[j][2] - vzi;
-      const double mj = mass[j];
-      gi[0] += mj * a0; gi[1] += mj * a1; gi[2] += mj * a2;
-      gi[3] += mj * a3; gi[4] += mj * a4; gi[5] += mj * a5;
-      gi[6] += mj * dvx * gx;  gi[7] += mj * dvx * gy;  gi[8] += mj * dvx * gz;
-      gi[9] += mj * dvy * gx;  gi[10] += mj * dvy * gy; gi[11] += mj * dvy * gz;
-      gi[12] += mj * dvz * gx; gi[13] += mj * dvz * gy; gi[14] += mj * dvz * gz;
-      if (newton || j < nlocal) {
-        // for j the separation and the kernel gradient both flip: same A term, same B term
-        double *gj = grad[j];
-        gj[0] += mi * a0; gj[1] += mi * a1; gj[2] += mi * a2;
-        gj[3] += mi * a3; gj[4] += mi * a4; gj[5] += mi * a5;
-        gj[6] += mi * dvx * gx;  gj[7] += mi * dvx * gy;  gj[8] += mi * dvx * gz;
-        gj[9] += mi * dvy * gx;  gj[10] += mi * dvy * gy; gj[11] += mi * dvy * gz;
-        gj[12] += mi * dvz * gx; gj[13] += mi * dvz * gy; gj[14] += mi * dvz * gz;
-      }
-    }
-    pair_end[ii] = npair;
-  }
+  if (dim == 2) gradient_pass<2>(cut2, newton, nlocal);
+  else gradient_pass<3>(cut2, newton, nlocal);
   busy += MPI_Wtime() - t_start;
   if (newton) {
     comm_stage = COMM_GRAD;
@@ -346,103 +306,9 @@ void PairSPHSolid::compute(int eflag, int vflag)
 
   // ---- pass B: forces, viscosity, artificial stress, XSPH
   t_start = MPI_Wtime();
-  const double hh = h;
-  const double eta2 = 0.01 * h * h;
-  const int as_n_int = erosim::integer_exponent(as_n);
   erosim::ParticleFault clump;    // tag: particle i, code: its partner j, value: r / spacing
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
-    const double mi = mass[i];
-    const double *fi = fwd[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
-    double *acci = acc2[i];
-    const int kend = pair_end[ii];
-    for (int k = ii > 0 ? pair_end[ii - 1] : 0; k < kend; k++) {
-      // the pairs of pass A, within the support, with its kernel factor: positions have not moved
-      const int j = pair_j[k];
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double fac = pair_fac[k];
-      const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
-      const double *fj = fwd[j];
-      // tensile-instability clumping: one compare per pair, almost never true
-      if (rsq < clump_rsq && fi[FWD_CLUMP] > 0.5 && fj[FWD_CLUMP] > 0.5)
-        clump.record(tag[i], static_cast<int>(tag[j]), sqrt(rsq) / clump_spacing, x[i]);
-      const double mj = mass[j];
-      const double mm = mi * mj;
-
-      // stress
-      double px = (fi[0] + fj[0]) * gx + (fi[1] + fj[1]) * gy + (fi[2] + fj[2]) * gz;
-      double py = (fi[3] + fj[3]) * gx + (fi[4] + fj[4]) * gy + (fi[5] + fj[5]) * gz;
-      double pz = (fi[6] + fj[6]) * gx + (fi[7] + fj[7]) * gy + (fi[8] + fj[8]) * gz;
-
-      const double dvx = vxi - v[j][0], dvy = vyi - v[j][1], dvz = vzi - v[j][2];
-      const double vg = dvx * gx + dvy * gy + dvz * gz;    // v_ij . g_ij
-
-      // artificial stress, its work goes to internal energy
-      double w = -1.0;
-      if (as_flag) {
-        w = kernel.value(sqrt(rsq));
-        const double fn = erosim::power(w / w_spacing, as_n, as_n_int);
-        const double *ri = fi + FWD_R, *rj = fj + FWD_R;
-        const double rxx = fn * (ri[0] + rj[0]), ryy = fn * (ri[1] + rj[1]), rzz = fn * (ri[2] + rj[2]);
-        const double rxy = fn * (ri[3] + rj[3]), rxz = fn * (ri[4] + rj[4]), ryz = fn * (ri[5] + rj[5]);
-        const double qx = rxx * gx + rxy * gy + rxz * gz;
-        const double qy = rxy * gx + ryy * gy + ryz * gz;
-        const double qz = rxz * gx + ryz * gy + rzz * gz;
-        px += qx;
-        py += qy;
-        pz += qz;
-        const double work = -0.5 * (dvx * qx + dvy * qy + dvz * qz);
-        acci[1] += mj * work;
-        if (newton || j < nlocal) acc2[j][1] += mi * work;
-      }
-
-      // Monaghan viscosity on approaching pairs
-      const double vr = dvx * dx + dvy * dy + dvz * dz;
-      if (vr < 0.0 && (av_alpha > 0.0 || av_beta > 0.0)) {
-        const double mu = hh * vr / (rsq + eta2);
-        const double cbar = 0.5 * (fi[10] + fj[10]);
-        const double rhobar = 0.5 * (fi[9] + fj[9]);
-        const double fsw = 0.5 * (fi[11] + fj[11]);
-        const double piv = fsw * (-av_alpha * cbar * mu + av_beta * mu * mu) / rhobar;
-        px -= piv * gx;
-        py -= piv * gy;
-        pz -= piv * gz;
-        const double heat = 0.5 * piv * vg;
-        acci[0] += mj * heat;
-        if (newton || j < nlocal) acc2[j][0] += mi * heat;
-      }
-
-      if (xsph_flag) {
-        if (w < 0.0) w = kernel.value(sqrt(rsq));
-        const double s = 2.0 * w / (fi[9] + fj[9]);
-        acci[2] -= mj * s * dvx;
-        acci[3] -= mj * s * dvy;
-        acci[4] -= mj * s * dvz;
-        if (newton || j < nlocal) {
-          acc2[j][2] += mi * s * dvx;
-          acc2[j][3] += mi * s * dvy;
-          acc2[j][4] += mi * s * dvz;
-        }
-      }
-
-      const double fx = mm * px, fy = mm * py, fz = mm * pz;
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-      if (newton || j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-      }
-    }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
-  }
+  if (dim == 2) force_pass<2>(newton, nlocal, clump);
+  else force_pass<3>(newton, nlocal, clump);
   busy += MPI_Wtime() - t_start;
   if (clump_flag) {
     erosim::ParticleFault pair_fault;
@@ -481,6 +347,217 @@ void PairSPHSolid::compute(int eflag, int vflag)
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   pass A: velocity gradient sums over the half list; records the pairs within the support
+------------------------------------------------------------------------- */
+
+// DIM 2 leaves out every term with a z separation or z velocity: in plane strain both are zero,
+// so those terms add zeros, and the material update reads only the in-plane part of A and B.
+// The 3D body keeps the order of its sums: reordering them changes the result in the last digits
+template <int DIM> void PairSPHSolid::gradient_pass(double cut2, int newton, int nlocal)
+{
+  const bool keep_w = as_flag || xsph_flag;    // the force pass needs W(r) itself
+  double **x = atom->x;
+  double **v = atom->v;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  int npair = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
+    const double mi = mass[i];
+    double *gi = grad[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      if constexpr (DIM == 3) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cut2) continue;
+        const double r = sqrt(rsq);
+        const double fac = kernel.gradient_factor(r);
+        if (keep_w) pair_w[npair] = kernel.value(r);
+        pair_j[npair] = j;
+        pair_fac[npair++] = fac;
+        const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
+        // (x_j - x_i) (x) g_ij = -(d (x) g); symmetric
+        const double a0 = -dx * gx, a1 = -dy * gy, a2 = -dz * gz;
+        const double a3 = -dx * gy, a4 = -dx * gz, a5 = -dy * gz;
+        const double dvx = v[j][0] - vxi, dvy = v[j][1] - vyi, dvz = v[j][2] - vzi;
+        const double mj = mass[j];
+        gi[0] += mj * a0; gi[1] += mj * a1; gi[2] += mj * a2;
+        gi[3] += mj * a3; gi[4] += mj * a4; gi[5] += mj * a5;
+        gi[6] += mj * dvx * gx;  gi[7] += mj * dvx * gy;  gi[8] += mj * dvx * gz;
+        gi[9] += mj * dvy * gx;  gi[10] += mj * dvy * gy; gi[11] += mj * dvy * gz;
+        gi[12] += mj * dvz * gx; gi[13] += mj * dvz * gy; gi[14] += mj * dvz * gz;
+        if (newton || j < nlocal) {
+          // for j the separation and the kernel gradient both flip: same A term, same B term
+          double *gj = grad[j];
+          gj[0] += mi * a0; gj[1] += mi * a1; gj[2] += mi * a2;
+          gj[3] += mi * a3; gj[4] += mi * a4; gj[5] += mi * a5;
+          gj[6] += mi * dvx * gx;  gj[7] += mi * dvx * gy;  gj[8] += mi * dvx * gz;
+          gj[9] += mi * dvy * gx;  gj[10] += mi * dvy * gy; gj[11] += mi * dvy * gz;
+          gj[12] += mi * dvz * gx; gj[13] += mi * dvz * gy; gj[14] += mi * dvz * gz;
+        }
+      } else {
+        // plane strain: the terms with a z separation or a z velocity are zero and left out
+        const int j = jlist[jj] & NEIGHMASK;
+        const double dx = xi - x[j][0], dy = yi - x[j][1];
+        const double rsq = dx * dx + dy * dy;
+        if (rsq >= cut2) continue;
+        const double r = sqrt(rsq);
+        const double fac = kernel.gradient_factor(r);
+        if (keep_w) pair_w[npair] = kernel.value(r);
+        pair_j[npair] = j;
+        pair_fac[npair++] = fac;
+        const double gx = fac * dx, gy = fac * dy;
+        const double a0 = -dx * gx, a1 = -dy * gy, a3 = -dx * gy;
+        const double dvx = v[j][0] - vxi, dvy = v[j][1] - vyi;
+        const double mj = mass[j];
+        gi[0] += mj * a0; gi[1] += mj * a1; gi[3] += mj * a3;
+        gi[6] += mj * dvx * gx; gi[7] += mj * dvx * gy;
+        gi[9] += mj * dvy * gx; gi[10] += mj * dvy * gy;
+        if (newton || j < nlocal) {
+          double *gj = grad[j];
+          gj[0] += mi * a0; gj[1] += mi * a1; gj[3] += mi * a3;
+          gj[6] += mi * dvx * gx; gj[7] += mi * dvx * gy;
+          gj[9] += mi * dvy * gx; gj[10] += mi * dvy * gy;
+        }
+      }
+    }
+    pair_end[ii] = npair;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pass B: forces, viscosity, artificial stress and XSPH over the pairs of pass A
+------------------------------------------------------------------------- */
+
+// DIM 2 computes no z force: in plane strain the z row of P_i and the z separation are zero
+template <int DIM> void PairSPHSolid::force_pass(int newton, int nlocal, erosim::ParticleFault &clump)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  tagint *tag = atom->tag;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const double hh = h;
+  const double eta2 = 0.01 * h * h;
+  const int as_n_int = erosim::integer_exponent(as_n);
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
+    const double mi = mass[i];
+    const double *fi = fwd[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+    double *acci = acc2[i];
+    const int kend = pair_end[ii];
+    for (int k = ii > 0 ? pair_end[ii - 1] : 0; k < kend; k++) {
+      // the pairs of pass A, within the support, with its kernel factor (and W where needed):
+      // positions have not moved
+      const int j = pair_j[k];
+      const double dx = xi - x[j][0], dy = yi - x[j][1];
+      const double dz = (DIM == 3) ? zi - x[j][2] : 0.0;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double fac = pair_fac[k];
+      const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
+      const double *fj = fwd[j];
+      // tensile-instability clumping: one compare per pair, almost never true
+      if (rsq < clump_rsq && fi[FWD_CLUMP] > 0.5 && fj[FWD_CLUMP] > 0.5)
+        clump.record(tag[i], static_cast<int>(tag[j]), sqrt(rsq) / clump_spacing, x[i]);
+      const double mj = mass[j];
+      const double mm = mi * mj;
+
+      // stress
+      double px, py, pz = 0.0;
+      if constexpr (DIM == 3) {
+        px = (fi[0] + fj[0]) * gx + (fi[1] + fj[1]) * gy + (fi[2] + fj[2]) * gz;
+        py = (fi[3] + fj[3]) * gx + (fi[4] + fj[4]) * gy + (fi[5] + fj[5]) * gz;
+        pz = (fi[6] + fj[6]) * gx + (fi[7] + fj[7]) * gy + (fi[8] + fj[8]) * gz;
+      } else {
+        px = (fi[0] + fj[0]) * gx + (fi[1] + fj[1]) * gy;
+        py = (fi[3] + fj[3]) * gx + (fi[4] + fj[4]) * gy;
+      }
+
+      const double dvx = vxi - v[j][0], dvy = vyi - v[j][1];
+      const double dvz = (DIM == 3) ? vzi - v[j][2] : 0.0;
+      const double vg = dvx * gx + dvy * gy + dvz * gz;    // v_ij . g_ij
+
+      // artificial stress, its work goes to internal energy
+      double w = -1.0;
+      if (as_flag) {
+        w = pair_w[k];
+        const double fn = erosim::power(w / w_spacing, as_n, as_n_int);
+        const double *ri = fi + FWD_R, *rj = fj + FWD_R;
+        const double rxx = fn * (ri[0] + rj[0]), ryy = fn * (ri[1] + rj[1]), rxy = fn * (ri[3] + rj[3]);
+        double qx = rxx * gx + rxy * gy;
+        double qy = rxy * gx + ryy * gy;
+        double qz = 0.0;
+        if constexpr (DIM == 3) {
+          const double rzz = fn * (ri[2] + rj[2]), rxz = fn * (ri[4] + rj[4]), ryz = fn * (ri[5] + rj[5]);
+          qx += rxz * gz;
+          qy += ryz * gz;
+          qz = rxz * gx + ryz * gy + rzz * gz;
+        }
+        px += qx;
+        py += qy;
+        pz += qz;
+        const double work = -0.5 * (dvx * qx + dvy * qy + dvz * qz);
+        acci[1] += mj * work;
+        if (newton || j < nlocal) acc2[j][1] += mi * work;
+      }
+
+      // Monaghan viscosity on approaching pairs
+      const double vr = dvx * dx + dvy * dy + dvz * dz;
+      if (vr < 0.0 && (av_alpha > 0.0 || av_beta > 0.0)) {
+        const double mu = hh * vr / (rsq + eta2);
+        const double cbar = 0.5 * (fi[10] + fj[10]);
+        const double rhobar = 0.5 * (fi[9] + fj[9]);
+        const double fsw = 0.5 * (fi[11] + fj[11]);
+        const double piv = fsw * (-av_alpha * cbar * mu + av_beta * mu * mu) / rhobar;
+        px -= piv * gx;
+        py -= piv * gy;
+        pz -= piv * gz;
+        const double heat = 0.5 * piv * vg;
+        acci[0] += mj * heat;
+        if (newton || j < nlocal) acc2[j][0] += mi * heat;
+      }
+
+      if (xsph_flag) {
+        if (w < 0.0) w = pair_w[k];
+        const double s = 2.0 * w / (fi[9] + fj[9]);
+        acci[2] -= mj * s * dvx;
+        acci[3] -= mj * s * dvy;
+        acci[4] -= mj * s * dvz;
+        if (newton || j < nlocal) {
+          acc2[j][2] += mi * s * dvx;
+          acc2[j][3] += mi * s * dvy;
+          acc2[j][4] += mi * s * dvz;
+        }
+      }
+
+      const double fx = mm * px, fy = mm * py, fz = mm * pz;
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+      if (newton || j < nlocal) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        if constexpr (DIM == 3) f[j][2] -= fz;
+      }
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    if constexpr (DIM == 3) f[i][2] += fzi;
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -523,7 +600,7 @@ void PairSPHSolid::grow_scratch()
    room for the pairs of one step: inum ilist entries, at most npairs pairs
 ------------------------------------------------------------------------- */
 
-void PairSPHSolid::grow_pairs(int inum, int npairs)
+void PairSPHSolid::grow_pairs(int inum, int npairs, bool with_w)
 {
   if (inum > inum_max) {
     inum_max = inum;
@@ -536,6 +613,11 @@ void PairSPHSolid::grow_pairs(int inum, int npairs)
     memory->destroy(pair_fac);
     memory->create(pair_j, npair_max, "sph/solid:pair_j");
     memory->create(pair_fac, npair_max, "sph/solid:pair_fac");
+  }
+  if (with_w && npair_w_max < npair_max) {
+    npair_w_max = npair_max;
+    memory->destroy(pair_w);
+    memory->create(pair_w, npair_w_max, "sph/solid:pair_w");
   }
 }
 
@@ -1003,7 +1085,8 @@ void *PairSPHSolid::extract(const char *str, int &dim)
 double PairSPHSolid::memory_usage()
 {
   return static_cast<double>(nmax) * (NGRAD + NFWD + NACC2 + 5) * sizeof(double) +
-      static_cast<double>(npair_max) * (sizeof(int) + sizeof(double)) + static_cast<double>(inum_max) * sizeof(int);
+      static_cast<double>(npair_max) * (sizeof(int) + sizeof(double)) + static_cast<double>(npair_w_max) * sizeof(double) +
+      static_cast<double>(inum_max) * sizeof(int);
 }
 
 /* ----------------------------------------------------------------------

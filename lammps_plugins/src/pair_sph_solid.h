@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+namespace erosim {
+struct ParticleFault;
+}
+
 namespace LAMMPS_NS {
 
 class PairSPHSolid : public Pair {
@@ -86,6 +90,8 @@ class PairSPHSolid : public Pair {
   int npair_max;
   int *pair_j;        // neighbour index of each pair, grouped by ilist entry
   double *pair_fac;   // its kernel gradient factor (dW/dr)/r
+  double *pair_w;     // its kernel value W(r), kept only for the artificial stress and XSPH
+  int npair_w_max;
   int *pair_end;      // one past the last pair of each ilist entry, sized inum_max
   int inum_max;
   int comm_stage;     // which array the comm callbacks move
@@ -97,8 +103,11 @@ class PairSPHSolid : public Pair {
   int state_index_ok;
 
   void allocate();
+  // the two neighbour passes of compute(), for 2D (plane strain, no z terms) and 3D
+  template <int DIM> void gradient_pass(double cut2, int newton, int nlocal);
+  template <int DIM> void force_pass(int newton, int nlocal, erosim::ParticleFault &clump);
   void grow_scratch();
-  void grow_pairs(int inum, int npairs);
+  void grow_pairs(int inum, int npairs, bool with_w);
   void create_state_fix();
   void find_state_vectors();
   void parse_material(int itype, int narg, char **arg, int iarg);
