@@ -12,6 +12,8 @@ EOS_COMPRESSION = WORKFLOWS / "verification" / "in.eos_compression.lmp"
 TAYLOR_BAR = WORKFLOWS / "taylor_bar" / "in.taylor_bar.lmp"
 RESTART_BLOCK = WORKFLOWS / "verification" / "in.restart_block.lmp"
 ABSORBING_BAR = WORKFLOWS / "verification" / "in.absorbing_bar.lmp"
+GRADED_BLOCK = WORKFLOWS / "verification" / "in.graded_block.lmp"   # fine band over coarse particles
+GRADED_WAVE = WORKFLOWS / "verification" / "in.graded_wave.lmp"     # a pulse across the two spacings
 
 MATERIALS = DATA / "materials.toml"
 RHOMBOID_IMPACTS = DATA / "rhomboid_impacts_al6061.csv"

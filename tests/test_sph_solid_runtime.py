@@ -173,6 +173,88 @@ def test_plane_strain_block_conserves_momentum_and_energy(lammps, tmp_path, pair
     assert np.all(dump[:, 3] == 0.0) and np.all(dump[:, 6] == 0.0) and np.all(dump[:, 9] == 0.0)
 
 
+# ---------------------------------------------------------------- graded targets (per-type h)
+
+def _graded_mass(dump):
+    # columns id type ...: 100 um particles of type 1, 200 um ones of type 2, 2800 kg/m^3
+    return np.where(dump[:, 1] == 1, 2800.0 * 1e-8, 2800.0 * 4e-8)
+
+
+@pytest.mark.parametrize("artificial_stress, held_after_start", [(0.0, 0.003), (0.3, 0.03)],
+                         ids=["plain", "artificial-stress"])
+def test_graded_block_conserves_momentum_and_energy(lammps, artificial_stress, held_after_start):
+    """Two spacings in one body (pair_coeff ... smoothing): a pair of types interacts with the
+    mean h_ij of its two, so its terms stay equal and opposite and the stress power stays the
+    work of the forces.  The graded block keeps its linear momentum to 1e-10 and, after the
+    impulsive start (1.6 % of the kinetic energy by step 20, as in a uniform block), its total
+    energy to 0.3 % (plain; measured 0.10 %) and 3 % (artificial stress; measured 2.2 %, as the
+    uniform 2D block's 1.8 %).  A pair that took either particle's own h would push unequally."""
+    run = lammps(datafiles.GRADED_BLOCK, {"AS": artificial_stress})
+    table = read_thermo(run / "log.lammps")[-1]
+    ke0, etot = table["KinEng"][0], table["TotEng"]
+    assert abs(etot[1] - etot[0]) < 0.02 * ke0
+    assert np.max(np.abs(etot[1:] - etot[1])) < held_after_start * ke0
+    dump = _dump(run / "final.dump")
+    assert set(dump[:, 1]) == {1.0, 2.0}
+    mass = _graded_mass(dump)
+    p0 = -2.0 * ke0 / 300.0
+    assert (mass * dump[:, 6]).sum() == pytest.approx(p0, rel=1e-10)
+    assert abs((mass * dump[:, 5]).sum()) < 1e-10 * abs(p0)
+
+
+def test_graded_block_restart_keeps_each_types_smoothing_length(lammps):
+    """The per-type h goes into the restart file: the block continued from it (no pair_coeff
+    given again) matches the uninterrupted run as a uniform block does (1e-2 of each column's
+    range with viscosity), where a coarse part read back with the fine h would not."""
+    full = lammps(datafiles.GRADED_BLOCK, {"PHASE": "full", "NSTEP": 100}, subdir="full")
+    lammps(datafiles.GRADED_BLOCK, {"PHASE": "first", "NSTEP": 100}, subdir="pieces")
+    pieces = lammps(datafiles.GRADED_BLOCK, {"PHASE": "second", "NSTEP": 100}, subdir="pieces")
+    before, after = _dump(pieces / "before.dump"), _dump(pieces / "after.dump")
+    np.testing.assert_array_equal(before[:, :8], after[:, :8])
+    a, b = _dump(full / "final.dump"), _dump(pieces / "final.dump")
+    scale = np.max(np.abs(a), axis=0) + 1e-300
+    assert np.max(np.abs(a - b) / scale) < 1e-2
+
+
+def test_a_pulse_crosses_from_fine_to_coarse_particles_with_little_reflection(lammps):
+    """A 2 mm elastic pulse runs from 100 um particles into 200 um ones: the coarse part
+    receives within 2 % of the energy it receives when the column is uniform (measured 1.2 %
+    less, the reflection and the coarser lattice's dispersion together), and the kinetic energy
+    left behind in the fine part, which a reflected wave would carry, is under 0.5 % of the
+    pulse's (measured 0.11 %; 0.03 % uniform).  Total energy holds to 0.5 % in both."""
+    uniform = read_thermo(lammps(datafiles.GRADED_WAVE, {"CF": 1}, subdir="uniform") / "log.lammps")[-1]
+    graded = read_thermo(lammps(datafiles.GRADED_WAVE, {"CF": 2}, subdir="graded") / "log.lammps")[-1]
+    pulse = 0.5 * 2800.0 * 1e-8 * 10.0**2 * 8 * 10       # the top 1 mm: 10 rows of 8 particles
+    for t in (uniform, graded):
+        assert t["TotEng"][0] == pytest.approx(pulse, rel=1e-9)
+        assert abs(t["TotEng"][-1] - pulse) < 0.005 * pulse
+
+    def sent(t):
+        return t["c_ke_coarse"][-1] + t["c_e_coarse"][-1]
+
+    assert sent(uniform) > 0.8 * pulse                     # the pulse has crossed
+    assert sent(graded) == pytest.approx(sent(uniform), rel=0.02)
+    assert graded["c_ke_fine"][-1] < 0.005 * pulse
+
+
+def test_a_type_smoothing_length_out_of_range_is_refused(lammps, tmp_path):
+    script = tmp_path / "in.badh"
+    script.write_text(textwrap.dedent("""
+        units si
+        dimension 2
+        boundary s s p
+        atom_style atomic
+        region box block 0 1e-3 0 1e-3 -1e-4 1e-4 units box
+        create_box 1 box
+        pair_style sph/solid 1.2e-4
+        pair_coeff 1 1 density 2800 shear 26e9 eos linear 7.0e10 smoothing 1.0e-2
+        """))
+    result = lammps(script, check=False)
+    assert not result.ok
+    msg = result.error_message()
+    assert "smoothing" in msg and "type 1" in msg and "h/16" in msg and "16 h" in msg
+
+
 # ---------------------------------------------------------------- fault guard
 
 BLOCK = """

@@ -187,7 +187,7 @@ void FixSPHSolidIntegrate::check_and_control_dt()
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double *csound = pair->signal_speed();
-  const double h = pair->smoothing_length();
+  const int *type = atom->type;
 
   erosim::ParticleFault fault;
   double min_signal_dt = 1.0e300;
@@ -199,6 +199,8 @@ void FixSPHSolidIntegrate::check_and_control_dt()
     if (!std::isfinite(speed)) fault.record(tag[i], FAULT_V, speed, x[i]);
     if (!std::isfinite(f[i][0] + f[i][1] + f[i][2])) fault.record(tag[i], FAULT_F, 0.0, x[i]);
     const double signal = csound[i] + speed;
+    // each particle's own smoothing length: in a graded target the fine part sets the step
+    const double h = pair->smoothing_length(type[i]);
     if (signal > 0.0 && h / signal < min_signal_dt) {
       min_signal_dt = h / signal;
       limiting = tag[i];

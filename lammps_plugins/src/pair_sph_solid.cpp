@@ -61,7 +61,7 @@ enum { FAULT_UNSUPPORTED = 0x100, FAULT_FAILED = 0x200 };    // or-ed into a mat
 PairSPHSolid::PairSPHSolid(LAMMPS *lmp) :
     Pair(lmp), h(0.0), kernel_kind(erosim::KernelKind::WendlandC2), correction_flag(1),
     av_alpha(1.0), av_beta(2.0), av_switch(SWITCH_VOLUMETRIC), as_flag(0), as_eps(0.3), as_n(4.0), as_spacing(0.0), clump_flag(0), clump_fraction(0.3), clump_spacing(0.0), clump_rsq(0.0), xsph_flag(0),
-    xsph_eps(0.0), cut_global(0.0), w_spacing(1.0), nmax(0), grad(nullptr), fwd(nullptr),
+    xsph_eps(0.0), cut_global(0.0), varh_flag(0), w_spacing(1.0), nmax(0), grad(nullptr), fwd(nullptr),
     acc2(nullptr), mass(nullptr), csound(nullptr), xsph_dv(nullptr), npair_max(0), pair_j(nullptr),
     pair_fac(nullptr), pair_w(nullptr), npair_w_max(0), pair_end(nullptr), inum_max(0), comm_stage(COMM_GRAD),
     compute_seconds(0.0), stress_index(-1), state_index_ok(0)
@@ -132,8 +132,8 @@ void PairSPHSolid::compute(int eflag, int vflag)
   grow_pairs(inum, nlisted, as_flag || xsph_flag);
 
   // ---- pass A: velocity gradient sums
-  if (dim == 2) gradient_pass<2>(cut2, newton, nlocal);
-  else gradient_pass<3>(cut2, newton, nlocal);
+  if (dim == 2) varh_flag ? gradient_pass<2, true>(cut2, newton, nlocal) : gradient_pass<2, false>(cut2, newton, nlocal);
+  else varh_flag ? gradient_pass<3, true>(cut2, newton, nlocal) : gradient_pass<3, false>(cut2, newton, nlocal);
   busy += MPI_Wtime() - t_start;
   if (newton) {
     comm_stage = COMM_GRAD;
@@ -260,7 +260,7 @@ void PairSPHSolid::compute(int eflag, int vflag)
         const Sym3 dd = erosim::deviator(erosim::symmetric_part(l));
         other = sqrt(2.0 / 3.0 * erosim::ddot(dd, dd));
       }
-      fw[11] = std::fabs(div) / (std::fabs(div) + other + 1.0e-4 * fw[10] / h);
+      fw[11] = std::fabs(div) / (std::fabs(div) + other + 1.0e-4 * fw[10] / smoothing_length(type[i]));
     }
     if (as_flag) {
       double ev[3];
@@ -307,8 +307,8 @@ void PairSPHSolid::compute(int eflag, int vflag)
   // ---- pass B: forces, viscosity, artificial stress, XSPH
   t_start = MPI_Wtime();
   erosim::ParticleFault clump;    // tag: particle i, code: its partner j, value: r / spacing
-  if (dim == 2) force_pass<2>(newton, nlocal, clump);
-  else force_pass<3>(newton, nlocal, clump);
+  if (dim == 2) varh_flag ? force_pass<2, true>(newton, nlocal, clump) : force_pass<2, false>(newton, nlocal, clump);
+  else varh_flag ? force_pass<3, true>(newton, nlocal, clump) : force_pass<3, false>(newton, nlocal, clump);
   busy += MPI_Wtime() - t_start;
   if (clump_flag) {
     erosim::ParticleFault pair_fault;
@@ -355,9 +355,12 @@ void PairSPHSolid::compute(int eflag, int vflag)
 
 // DIM 2 leaves out every term with a z separation or z velocity: in plane strain both are zero,
 // so those terms add zeros, and the material update reads only the in-plane part of A and B.
-// The 3D body keeps the order of its sums: reordering them changes the result in the last digits
-template <int DIM> void PairSPHSolid::gradient_pass(double cut2, int newton, int nlocal)
+// The 3D body keeps the order of its sums: reordering them changes the result in the last digits.
+// VARH takes each pair's kernel (of h_ij) and cutoff from its two types; without it, the one kernel
+template <int DIM, bool VARH> void PairSPHSolid::gradient_pass(double cut2, int newton, int nlocal)
 {
+  const int *type = atom->type;
+  const int nt1 = atom->ntypes + 1;
   const bool keep_w = as_flag || xsph_flag;    // the force pass needs W(r) itself
   double **x = atom->x;
   double **v = atom->v;
@@ -372,6 +375,7 @@ template <int DIM> void PairSPHSolid::gradient_pass(double cut2, int newton, int
     const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
     const double mi = mass[i];
     double *gi = grad[i];
+    const int itype_row = VARH ? type[i] * nt1 : 0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
@@ -379,10 +383,11 @@ template <int DIM> void PairSPHSolid::gradient_pass(double cut2, int newton, int
         const int j = jlist[jj] & NEIGHMASK;
         const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
         const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cut2) continue;
+        const erosim::Kernel &kij = VARH ? kernel_pair[itype_row + type[j]] : kernel;
+        if (rsq >= (VARH ? cutsq[type[i]][type[j]] : cut2)) continue;
         const double r = sqrt(rsq);
-        const double fac = kernel.gradient_factor(r);
-        if (keep_w) pair_w[npair] = kernel.value(r);
+        const double fac = kij.gradient_factor(r);
+        if (keep_w) pair_w[npair] = kij.value(r);
         pair_j[npair] = j;
         pair_fac[npair++] = fac;
         const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
@@ -410,10 +415,11 @@ template <int DIM> void PairSPHSolid::gradient_pass(double cut2, int newton, int
         const int j = jlist[jj] & NEIGHMASK;
         const double dx = xi - x[j][0], dy = yi - x[j][1];
         const double rsq = dx * dx + dy * dy;
-        if (rsq >= cut2) continue;
+        const erosim::Kernel &kij = VARH ? kernel_pair[itype_row + type[j]] : kernel;
+        if (rsq >= (VARH ? cutsq[type[i]][type[j]] : cut2)) continue;
         const double r = sqrt(rsq);
-        const double fac = kernel.gradient_factor(r);
-        if (keep_w) pair_w[npair] = kernel.value(r);
+        const double fac = kij.gradient_factor(r);
+        if (keep_w) pair_w[npair] = kij.value(r);
         pair_j[npair] = j;
         pair_fac[npair++] = fac;
         const double gx = fac * dx, gy = fac * dy;
@@ -440,16 +446,19 @@ template <int DIM> void PairSPHSolid::gradient_pass(double cut2, int newton, int
 ------------------------------------------------------------------------- */
 
 // DIM 2 computes no z force: in plane strain the z row of P_i and the z separation are zero
-template <int DIM> void PairSPHSolid::force_pass(int newton, int nlocal, erosim::ParticleFault &clump)
+template <int DIM, bool VARH> void PairSPHSolid::force_pass(int newton, int nlocal, erosim::ParticleFault &clump)
 {
+  const int *type = atom->type;
+  const int nt1 = atom->ntypes + 1;
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
   tagint *tag = atom->tag;
   const int inum = list->inum;
   const int *ilist = list->ilist;
-  const double hh = h;
-  const double eta2 = 0.01 * h * h;
+  double hh = h;
+  double eta2 = 0.01 * h * h;
+  double wsp = w_spacing, crsq = clump_rsq, cspacing = clump_spacing;
   const int as_n_int = erosim::integer_exponent(as_n);
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -470,9 +479,17 @@ template <int DIM> void PairSPHSolid::force_pass(int newton, int nlocal, erosim:
       const double fac = pair_fac[k];
       const double gx = fac * dx, gy = fac * dy, gz = fac * dz;
       const double *fj = fwd[j];
+      if constexpr (VARH) {
+        const double *pt = &pair_table[PT_N * (type[i] * nt1 + type[j])];
+        hh = pt[PT_H];
+        eta2 = 0.01 * hh * hh;
+        wsp = pt[PT_WSP];
+        crsq = pt[PT_CLUMP_RSQ];
+        cspacing = pt[PT_CLUMP_SPACING];
+      }
       // tensile-instability clumping: one compare per pair, almost never true
-      if (rsq < clump_rsq && fi[FWD_CLUMP] > 0.5 && fj[FWD_CLUMP] > 0.5)
-        clump.record(tag[i], static_cast<int>(tag[j]), sqrt(rsq) / clump_spacing, x[i]);
+      if (rsq < crsq && fi[FWD_CLUMP] > 0.5 && fj[FWD_CLUMP] > 0.5)
+        clump.record(tag[i], static_cast<int>(tag[j]), sqrt(rsq) / cspacing, x[i]);
       const double mj = mass[j];
       const double mm = mi * mj;
 
@@ -495,7 +512,7 @@ template <int DIM> void PairSPHSolid::force_pass(int newton, int nlocal, erosim:
       double w = -1.0;
       if (as_flag) {
         w = pair_w[k];
-        const double fn = erosim::power(w / w_spacing, as_n, as_n_int);
+        const double fn = erosim::power(w / wsp, as_n, as_n_int);
         const double *ri = fi + FWD_R, *rj = fj + FWD_R;
         const double rxx = fn * (ri[0] + rj[0]), ryy = fn * (ri[1] + rj[1]), rxy = fn * (ri[3] + rj[3]);
         double qx = rxx * gx + rxy * gy;
@@ -572,6 +589,8 @@ void PairSPHSolid::allocate()
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
   materials.assign(n + 1, Material());
   material_set.assign(n + 1, 0);
+  h_given.assign(n + 1, 0.0);
+  h_type.assign(n + 1, h);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -732,6 +751,7 @@ void PairSPHSolid::settings(int narg, char **arg)
 
 /* ----------------------------------------------------------------------
    pair_coeff I I density rho0 shear G eos ... [strength ...] [rate ...] [thermal ...] [damage ...]
+              [smoothing h_I]
 ------------------------------------------------------------------------- */
 
 void PairSPHSolid::coeff(int narg, char **arg)
@@ -766,7 +786,17 @@ void PairSPHSolid::parse_material(int itype, int narg, char **arg, int iarg)
       if (iarg + n >= narg)
         error->all(FLERR, "pair_coeff sph/solid: keyword '{}' needs {} value(s)", key, n);
     };
-    if (key == "density") {
+    if (key == "smoothing") {
+      need(1);
+      const double hi = num(1);
+      if (!(hi > 0.0) || !(hi >= h / 16.0 && hi <= 16.0 * h))
+        error->all(FLERR,
+                   "pair_coeff sph/solid: type {}: smoothing h = {} out of range; allowed: from h/16 to 16 h of "
+                   "the pair_style (h = {})",
+                   itype, hi, h);
+      h_given[itype] = hi;
+      iarg += 2;
+    } else if (key == "density") {
       need(1);
       m.rho0 = num(1);
       have_density = true;
@@ -887,7 +917,7 @@ void PairSPHSolid::parse_material(int itype, int narg, char **arg, int iarg)
     } else {
       error->all(FLERR,
                  "pair_coeff sph/solid: unknown keyword '{}'; allowed: density, shear, eos, strength, rate, "
-                 "thermal, damage",
+                 "thermal, damage, smoothing",
                  key);
     }
   }
@@ -912,6 +942,7 @@ void PairSPHSolid::init_style()
       error->all(FLERR, "pair sph/solid: type {} has no material; give 'pair_coeff {} {} ...'", i, i, i);
   kernel = erosim::Kernel(kernel_kind, domain->dimension, h);
   if (as_flag) w_spacing = kernel.value(as_spacing);
+  setup_type_pairs();
   create_state_fix();
   find_state_vectors();
   neighbor->add_request(this);
@@ -923,7 +954,42 @@ double PairSPHSolid::init_one(int i, int j)
 {
   if (!material_set[i] || !material_set[j])
     error->all(FLERR, "pair sph/solid: type {} has no material", material_set[i] ? j : i);
-  return cut_global;
+  // each pair of types within its own support 2 h_ij: the neighbour lists of a graded target
+  // hold no more pairs than its finest and coarsest parts need
+  return h_type[i] + h_type[j];
+}
+
+/* ----------------------------------------------------------------------
+   per-type smoothing lengths and, per pair of types, the kernel of h_ij = (h_I + h_J) / 2 and
+   the artificial-stress and clumping scales, which grow with h_ij like the local spacing
+------------------------------------------------------------------------- */
+
+void PairSPHSolid::setup_type_pairs()
+{
+  const int n = atom->ntypes, nt1 = n + 1;
+  h_type.assign(nt1, h);
+  varh_flag = 0;
+  double hmax = h;
+  for (int i = 1; i <= n; i++) {
+    if (i < static_cast<int>(h_given.size()) && h_given[i] > 0.0) h_type[i] = h_given[i];
+    if (std::fabs(h_type[i] - h) > 1.0e-12 * h) varh_flag = 1;
+    hmax = std::max(hmax, h_type[i]);
+  }
+  cut_global = 2.0 * hmax;
+  kernel_pair.assign(static_cast<size_t>(nt1) * nt1, kernel);
+  pair_table.assign(static_cast<size_t>(PT_N) * nt1 * nt1, 0.0);
+  for (int i = 1; i <= n; i++)
+    for (int j = 1; j <= n; j++) {
+      const double hij = 0.5 * (h_type[i] + h_type[j]);
+      const double scale = hij / h;
+      erosim::Kernel &k = kernel_pair[i * nt1 + j];
+      k = erosim::Kernel(kernel_kind, domain->dimension, hij);
+      double *pt = &pair_table[PT_N * (i * nt1 + j)];
+      pt[PT_H] = hij;
+      pt[PT_WSP] = as_flag ? k.value(as_spacing * scale) : 1.0;
+      pt[PT_CLUMP_SPACING] = clump_spacing * scale;
+      pt[PT_CLUMP_RSQ] = clump_flag ? erosim::clump_distance_squared(clump_fraction, clump_spacing * scale) : 0.0;
+    }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -934,6 +1000,7 @@ void PairSPHSolid::write_restart(FILE *fp)
   for (int i = 1; i <= atom->ntypes; i++) {
     fwrite(&material_set[i], sizeof(int), 1, fp);
     if (material_set[i]) fwrite(&materials[i], sizeof(Material), 1, fp);
+    fwrite(&h_given[i], sizeof(double), 1, fp);
   }
 }
 
@@ -951,6 +1018,8 @@ void PairSPHSolid::read_restart(FILE *fp)
       if (me == 0) utils::sfread(FLERR, &materials[i], sizeof(Material), 1, fp, nullptr, error);
       MPI_Bcast(&materials[i], sizeof(Material), MPI_BYTE, 0, world);
     }
+    if (me == 0) utils::sfread(FLERR, &h_given[i], sizeof(double), 1, fp, nullptr, error);
+    MPI_Bcast(&h_given[i], 1, MPI_DOUBLE, 0, world);
   }
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) setflag[i][j] = material_set[i] && material_set[j];

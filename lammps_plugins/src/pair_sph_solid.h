@@ -48,6 +48,8 @@ class PairSPHSolid : public Pair {
 
   // for fix sph/solid/integrate and the computes
   double smoothing_length() const { return h; }
+  // a type's own smoothing length (pair_coeff ... smoothing h_I; the pair_style h by default)
+  double smoothing_length(int itype) const { return varh_flag ? h_type[itype] : h; }
   const double *signal_speed() const { return csound; }   // per local atom, last compute
   const double *xsph_velocity() const { return xsph_flag ? xsph_dv : nullptr; }
   const erosim::Material *material(int itype) const;
@@ -70,6 +72,15 @@ class PairSPHSolid : public Pair {
   int xsph_flag;
   double xsph_eps;
   double cut_global;
+  // per-type smoothing lengths (a graded target: finer particles where the crater forms); a pair
+  // of types interacts with the mean h_ij = (h_I + h_J) / 2, so pair terms stay symmetric and
+  // momentum and energy are conserved as with one h
+  std::vector<double> h_given;       // per type, index 1..ntypes, as pair_coeff gave it; 0: the pair_style h
+  std::vector<double> h_type;        // per type, in effect (set by init_style)
+  int varh_flag;                     // some type's h differs from the pair_style h
+  std::vector<erosim::Kernel> kernel_pair;    // per type pair, (ntypes + 1)^2, h_ij
+  std::vector<double> pair_table;    // per type pair: h_ij, w_spacing_ij, clump rsq_ij, clump spacing_ij
+  enum { PT_H = 0, PT_WSP, PT_CLUMP_RSQ, PT_CLUMP_SPACING, PT_N };
 
   std::vector<erosim::Material> materials;    // per type, index 1..ntypes
   std::vector<int> material_set;
@@ -104,8 +115,10 @@ class PairSPHSolid : public Pair {
 
   void allocate();
   // the two neighbour passes of compute(), for 2D (plane strain, no z terms) and 3D
-  template <int DIM> void gradient_pass(double cut2, int newton, int nlocal);
-  template <int DIM> void force_pass(int newton, int nlocal, erosim::ParticleFault &clump);
+  // VARH: per-type smoothing lengths, the kernel, cutoff and scales looked up per type pair
+  template <int DIM, bool VARH> void gradient_pass(double cut2, int newton, int nlocal);
+  template <int DIM, bool VARH> void force_pass(int newton, int nlocal, erosim::ParticleFault &clump);
+  void setup_type_pairs();
   void grow_scratch();
   void grow_pairs(int inum, int npairs, bool with_w);
   void create_state_fix();

@@ -38,6 +38,9 @@ def rung_label(settings: dict) -> str:
     eps = settings.get("artificial_stress") or 0.0
     text += f", artificial stress {eps:g}" if eps > 0 else ""
     text += ", plane contact" if model_setting(settings, "contact_surface") == "planes" else ""
+    factor = model_setting(settings, "coarse_factor")
+    if factor not in (None, 1):
+        text += f", graded x{factor} below {settings.get('fine_depth_scales'):g} crater scales"
     return text + (f", {rate} rate" if rate not in (None, "cowper_symonds", "reference") else "")
 
 

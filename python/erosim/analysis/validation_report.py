@@ -14,7 +14,7 @@ QUANTITIES = (("depth_um", "crater depth (um)"), ("lip_um", "lip height (um)"))
 # reports that differ only in spacing_um form a spacing ladder)
 MODEL_SETTINGS = ("fidelity", "spacing_um", "dimension", "slice_layers", "out_of_plane", "rate_model",
                   "artificial_stress", "thermal_softening", "damage", "friction", "target_materials", "materials_file",
-                  "contact_surface")
+                  "contact_surface", "coarse_factor", "fine_depth_scales")
 
 
 AT_REST_LEGEND = ("  (at rest): the erodent stayed in its crater with under rest_fraction of its launch energy, "
@@ -33,6 +33,8 @@ def model_setting(settings: dict, key: str):
         return "planes"
     if key == "artificial_stress" and value is None and settings.get("fidelity", "sph") == "sph":
         return 0.0      # reports from before --artificial-stress (666c8c9) ran without it
+    if key == "coarse_factor" and value is None and settings.get("fidelity", "sph") == "sph":
+        return 1        # reports from before --coarse-factor ran uniform targets
     return value
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error
 from ..number_lists import parse_number_list
-from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, RhomboidImpact
+from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, FINE_DEPTH_SCALES, RhomboidImpact
 from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
 from ..workflow import single_impact
 from ..workflow.rundir import new_run_dir, versions, write_json_atomic
@@ -46,6 +46,12 @@ def add_parser(sub):
                    help="how fix erodent measures a target particle's distance outside the erodent: exact "
                         "(default; to its faces, edges and corners) or planes (its largest face-plane distance, "
                         "the rule of every report made before this setting was recorded; docs/fix_erodent.md)")
+    p.add_argument("--coarse-factor", type=int, choices=[1, 2], default=1,
+                   help="2: graded 2D targets, the spacing in a band at the surface (--fine-depth-scales deep) and "
+                        "twice it below: a third to a half fewer particles and CPU seconds for the same crater (docs/scenes.md, "
+                        "graded targets); 1: one spacing throughout (default)")
+    p.add_argument("--fine-depth-scales", type=float, default=FINE_DEPTH_SCALES, metavar="K",
+                   help=f"with --coarse-factor 2: the fine band's depth in crater scales (default {FINE_DEPTH_SCALES:g})")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     p.add_argument("--workers", type=int, default=2, help="runs at a time")
     p.add_argument("--out", default="runs")
@@ -141,12 +147,15 @@ class SphRung:
     rate_model: str = "reference"
     artificial_stress: float = 0.0
     contact_surface: str = DEFAULT_CONTACT_SURFACE
+    coarse_factor: int = 1                # 2: graded targets (RhomboidImpact.coarse_factor)
+    fine_depth_scales: float = FINE_DEPTH_SCALES
 
     @classmethod
     def from_args(cls, args) -> "SphRung":
         return cls(args.spacing_um, args.dimension, args.slice_layers, getattr(args, "out_of_plane", "periodic"),
                    args.rate_model, getattr(args, "artificial_stress", 0.0),
-                   getattr(args, "contact_surface", DEFAULT_CONTACT_SURFACE))
+                   getattr(args, "contact_surface", DEFAULT_CONTACT_SURFACE), getattr(args, "coarse_factor", 1),
+                   getattr(args, "fine_depth_scales", FINE_DEPTH_SCALES))
 
     def settings(self) -> dict:
         """The report's settings of the model (None where they do not apply)."""
@@ -154,7 +163,8 @@ class SphRung:
                 "slice_layers": self.slice_layers if self.dimension == 3 and self.out_of_plane == "periodic" else None,
                 "out_of_plane": self.out_of_plane if self.dimension == 3 else None,
                 "rate_model": self.rate_model, "artificial_stress": self.artificial_stress,
-                "contact_surface": self.contact_surface}
+                "contact_surface": self.contact_surface, "coarse_factor": self.coarse_factor,
+                "fine_depth_scales": self.fine_depth_scales if self.coarse_factor != 1 else None}
 
 
 def _spec(case: dict, rung: SphRung) -> RhomboidImpact:
@@ -174,7 +184,8 @@ def _spec(case: dict, rung: SphRung) -> RhomboidImpact:
                           erodent_density=rigid_material(case["erodent"]).density, target_material=case["target"],
                           spacing_m=1e-6 * rung.spacing_um, dimension=rung.dimension, slice_layers=rung.slice_layers,
                           out_of_plane=rung.out_of_plane, artificial_stress=rung.artificial_stress,
-                          contact_surface=rung.contact_surface)
+                          contact_surface=rung.contact_surface, coarse_factor=rung.coarse_factor,
+                          **({"fine_depth_scales": rung.fine_depth_scales} if rung.coarse_factor != 1 else {}))
 
 
 def _run_case(run_dir: str, case: dict, rung: SphRung, nprocs: int, continued: bool = False) -> dict:

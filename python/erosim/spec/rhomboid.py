@@ -17,6 +17,8 @@ DEFAULT_LONG_DIAGONAL_M = {45.0: 4.75e-3, 60.0: 5.78e-3}
 # steps between checkpoints of a single impact (how to run it, not what: not a field of the
 # spec); about 25 min of a 10 um row on two ranks, well under a second of writing at 60 um
 CHECKPOINT_STEPS = 1000
+# depth of a graded target's fine band, in crater scales (docs/scenes.md, graded targets)
+FINE_DEPTH_SCALES = 8.0
 
 
 class RhomboidImpact(TargetPhysics):
@@ -36,6 +38,11 @@ class RhomboidImpact(TargetPhysics):
     spacing_m: float = Field(40e-6, gt=0.0, le=1e-3)
     target_width_m: float | None = Field(None, gt=0.0, le=0.2, description="None: sized automatically")
     target_depth_m: float | None = Field(None, gt=0.0, le=0.2, description="None: sized automatically")
+    coarse_factor: Literal[1, 2] = Field(
+        1, description="1: one spacing throughout; 2: a graded target, a band of spacing_m at the surface "
+                       "(fine_depth_scales crater scales deep, the whole width) above particles twice as far apart")
+    fine_depth_scales: float = Field(FINE_DEPTH_SCALES, ge=1.0, le=16.0,
+                                     description="graded target: depth of its fine band in crater scales")
     boundary: Literal["held", "absorbing"] = Field(
         "held", description="sides and bottom: a held (rigid) base, or non-reflecting viscous-spring boundaries")
     artificial_stress: float = Field(0.0, ge=0.0, le=1.0, description="Gray-Monaghan-Swift epsilon; 0: off")
@@ -66,7 +73,41 @@ class RhomboidImpact(TargetPhysics):
                              "target is plane strain")
         if self.end_margin_m is not None and self.out_of_plane != "free":
             raise ValueError("end_margin_m applies to out_of_plane 'free' only (a periodic slice has no ends)")
+        if self.coarse_factor != 1 and self.dimension != 2:
+            raise ValueError(f"coarse_factor {self.coarse_factor} (a graded target) needs dimension 2 (got dimension "
+                             f"{self.dimension}); use coarse_factor 1")
+        if self.coarse_factor != 1 and self.boundary != "held":
+            raise ValueError(f"coarse_factor {self.coarse_factor} (a graded target) needs boundary 'held' (got "
+                             f"'{self.boundary}': the absorbing sides would cross both spacings); use coarse_factor 1")
+        if self.fine_depth_scales != FINE_DEPTH_SCALES and self.coarse_factor == 1:
+            raise ValueError(f"fine_depth_scales = {self.fine_depth_scales} applies to a graded target only "
+                             "(coarse_factor 2)")
         return self
+
+    @property
+    def graded(self) -> bool:
+        """A graded target: the fine band at the surface, coarser particles below it."""
+        return self.coarse_factor != 1
+
+    @property
+    def coarse_spacing_m(self) -> float:
+        return self.coarse_factor * self.spacing_m
+
+    def fine_depth(self) -> float:
+        """Depth of the fine band of a graded target (the whole depth when uniform): fine_depth_scales
+        crater scales in whole coarse spacings, at least four of them, and at least two coarse
+        spacings less than the target's depth (the held base is coarse).  Every crater of the
+        validation rows is shallower than 0.9 crater scales (docs/scenes.md, graded targets)."""
+        depth = self.target_size()[1]
+        if not self.graded:
+            return depth
+        dxc = self.coarse_spacing_m
+        fine = dxc * max(4, math.ceil(self.fine_depth_scales * self.crater_scale() / dxc - 1e-9))
+        if fine > depth - 2.0 * dxc + 1e-12:
+            raise ValueError(f"fine_depth_scales = {self.fine_depth_scales}: a fine band {fine:.6g} m deep leaves less "
+                             f"than two coarse spacings of the target's depth {depth:.6g} m; make it smaller or the "
+                             "target deeper (target_depth_m)")
+        return fine
 
     @property
     def whole_thickness(self) -> bool:
@@ -134,8 +175,9 @@ class RhomboidImpact(TargetPhysics):
         width = self.target_width_m or 2.0 * (0.5 * sweep + 12.0 * ell)
         depth = self.target_depth_m or (16.0 * ell + 4.0 * self.spacing_m)
         # whole numbers of spacings, an even number across: particle columns sit symmetrically
-        # about the impact point x = 0 whatever the size, so sizes can be compared cell by cell
-        dx = self.spacing_m
+        # about the impact point x = 0 whatever the size, so sizes can be compared cell by cell;
+        # a graded target's sizes are whole numbers of its coarse spacing, so both lattices do
+        dx = self.coarse_factor * self.spacing_m
         return 2.0 * dx * math.ceil(0.5 * width / dx - 1e-9), dx * math.ceil(depth / dx - 1e-9)
 
     def fixed_time_step(self) -> float:
@@ -163,6 +205,7 @@ class RhomboidImpact(TargetPhysics):
         vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
             "DX": self.spacing_m, "LX": self.target_size()[0], "LY": self.target_size()[1],
+            "DXC": self.coarse_spacing_m, "YF": self.fine_depth(),
             "A": self.angularity_deg, "H": self.long_diagonal_m, "V": self.speed_mps,
             "ALPHA": self.alpha_deg, "THETA": self.theta_deg, "MU": self.friction, "SURFACE": self.contact_surface,
             "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,

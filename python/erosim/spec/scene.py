@@ -13,7 +13,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..inputs.textfile import read_user_text
-from .rhomboid import RhomboidImpact
+from .rhomboid import FINE_DEPTH_SCALES, RhomboidImpact
 from .target_physics import DEFAULT_CONTACT_SURFACE, DEFAULT_KERNEL, ContactSurface, Kernel
 
 NAME = r"^[A-Za-z0-9_.-]{1,64}$"
@@ -46,6 +46,10 @@ class Target(_Section):
     boundary: Literal["held", "absorbing"] | None = Field(
         None, description="sides and bottom: held (rigid base) or absorbing (non-reflecting viscous-spring); "
                           "default held for rhomboid_2d, absorbing for sample_3d")
+    coarse_factor: Literal[1, 2] = Field(1, description="2: a graded rhomboid_2d target, the spacing in a band at the "
+                                                        "surface and twice it below (docs/scenes.md)")
+    fine_depth_scales: float = Field(FINE_DEPTH_SCALES, ge=1.0, le=16.0,
+                                     description="graded target: the fine band's depth in crater scales")
 
 
 class Physics(_Section):
@@ -173,6 +177,7 @@ class Scene(_Section):
             materials_file=None if t.materials_file is None else str(Path(t.materials_file).resolve()),
             target_width_m=None if t.width_um is None else 1e-6 * t.width_um,
             target_depth_m=None if t.depth_um is None else 1e-6 * t.depth_um, boundary=t.boundary or "held",
+            coarse_factor=t.coarse_factor, fine_depth_scales=t.fine_depth_scales,
             friction=self.contact.friction, contact_surface=self.contact.surface, rate_model=p.rate_model,
             thermal_softening=p.thermal_softening, damage=p.damage, viscosity_alpha=p.viscosity_alpha,
             viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, kernel=p.kernel,
@@ -188,6 +193,9 @@ def _check_kind(scene: Scene) -> None:
         raise ValueError("a [sequence] table needs scene.kind = \"sequence_2d\"")
     if scene.sample is not None and kind != "sample_3d":
         raise ValueError("a [sample] table needs scene.kind = \"sample_3d\"")
+    if kind != "rhomboid_2d" and (scene.target.coarse_factor != 1 or scene.target.fine_depth_scales != FINE_DEPTH_SCALES):
+        raise ValueError(f"target.coarse_factor and target.fine_depth_scales (a graded target) are available for "
+                         f"scene.kind rhomboid_2d only (got {kind}); remove them")
     if kind == "sequence_2d" and scene.target.boundary == "absorbing":
         raise ValueError("target.boundary = \"absorbing\" is not available for scene.kind sequence_2d yet "
                          "(allowed: held)")

@@ -10,7 +10,7 @@ import numpy as np
 from ..analysis.attribution import Stage, attribute, totals
 from ..analysis.dumps import read_frame
 from ..analysis.erodents import COL, read_trajectories, run_erodent_shapes, trajectory_files
-from ..analysis.removal import held_base_ids, initial_bonds
+from ..analysis.removal import anchor_ids, initial_bonds
 from .rundir import write_json_atomic
 
 COLUMNS = ("id", "x", "y", "d_sph_D")
@@ -33,7 +33,7 @@ def single_impact_fragments(run_dir: Path, spec) -> dict:
     stage = Stage(1, ids, initial.stack("x", "y", *space), final.stack("x", "y", *space), final["d_sph_D"], (1,),
                   0.0, t_end)
     mass = spec.represented_particle_mass_kg()
-    anchors = held_base_ids(ids, initial["y"], dx)
+    anchors = anchor_ids(ids, initial["y"], dx, spec.fine_depth() if getattr(spec, "graded", False) else None)
     fragments = attribute([stage], trajectories, run_erodent_shapes(run_dir), anchors, dx,
                           float(initial["y"].max() + 0.5 * dx), mass,
                           bonds=initial_bonds(ids, stage.before, dx))

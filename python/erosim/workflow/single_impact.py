@@ -16,7 +16,7 @@ from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import energy_columns, max_drift_percent
 from ..analysis.lammps_output import erodents_at_rest, memory_mb as memory_mb_of, mpi_ranks, read_thermo
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
-from ..analysis.removal import detached, held_base_ids, initial_bonds
+from ..analysis.removal import anchor_ids, detached, initial_bonds
 from ..analysis.store import write_results
 from ..analysis.surface import (bridge_slits, crater_metrics_2d, far_field_level, height_map,
                                 isolated_crater_metrics_3d, scan_limits, top_face_edges, top_face_profile)
@@ -254,7 +254,7 @@ def analyze(run_dir: Path) -> dict:
     initial = read_dump(run_dir / "target_initial.dump")     # complete, or TornDump naming the file
     final = read_dump(run_dir / "target_final.dump")
     traj = _trajectory(run_dir)
-    base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 3], dx)
+    base_ids = anchor_ids(initial[:, 0].astype(int), initial[:, 3], dx, spec.fine_depth() if spec.graded else None)
     # a slice's layers stand for the same section (removal links them in x, y); in full 3D the
     # links run in space (x, y, z: the last column of both dumps)
     removal_columns = [2, 3, -1] if spec.whole_thickness else [2, 3]
