@@ -103,3 +103,20 @@ def test_a_graded_target_leaves_the_crater_of_the_uniform_one_with_fewer_particl
     assert graded["removed_particles"] == uniform["removed_particles"] == 0
     assert graded["mechanism"] == uniform["mechanism"] == "pile-up"
     assert graded["energy_drift_percent"] < 1.0
+
+
+def test_a_scene_asks_for_a_graded_target_in_its_target_table():
+    from erosim.spec.scene import parse_scene
+
+    row2 = datafiles.WORKFLOWS / "rhomboid_2d" / "row2.toml"
+    text = row2.read_text().replace('spacing_um = 40', 'spacing_um = 40\ncoarse_factor = 2\nfine_depth_scales = 5')
+    impact = parse_scene(text).impact()
+    assert impact.graded and impact.fine_depth_scales == 5.0 and impact.coarse_spacing_m == pytest.approx(80e-6)
+
+
+def test_a_sequence_scene_refuses_a_graded_target_by_name():
+    from erosim.spec.scene import parse_scene
+
+    text = datafiles.TINY_SEQUENCE.read_text().replace("spacing_um = 60", "spacing_um = 60\ncoarse_factor = 2")
+    with pytest.raises(ValueError, match="target.coarse_factor.*rhomboid_2d only"):
+        parse_scene(text)

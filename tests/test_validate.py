@@ -161,6 +161,37 @@ def test_the_contact_surface_reaches_every_row_is_recorded_and_keeps_reports_apa
     assert json.loads(kept.read_text())["rows"][0]["depth_um"] == rep["rows"][0]["depth_um"]
 
 
+def test_a_graded_target_reaches_every_row_is_recorded_and_keeps_reports_apart(tmp_path, monkeypatch, capsys):
+    """--coarse-factor 2 gives every row a graded target (the rendered input has the coarse
+    spacing and the band's depth), the report records both settings and names the rung so; a
+    report without them (every report made before) reads as uniform, so resuming it with
+    --coarse-factor 2 is refused naming the setting."""
+    import erosim.cli.validate as validate
+    from erosim.analysis.fidelity_table import rung_label
+
+    monkeypatch.setattr(validate, "_run_case", _record_template_values)
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV)
+    out = tmp_path / "report.json"
+    assert cli(["validate", "rhomboid", str(cases), "--coarse-factor", "2", "--fine-depth-scales", "6", "-o", str(out),
+                "--out", str(tmp_path / "runs"), "--workers", "1"]) == 0
+    rep = json.loads(out.read_text())
+    assert _rendered_value(rep["rows"][0], "DXC") == pytest.approx(80e-6)
+    assert rep["settings"]["coarse_factor"] == 2 and rep["settings"]["fine_depth_scales"] == 6.0
+    assert "graded x2 below 6 crater scales" in rung_label(rep["settings"])
+    uniform = tmp_path / "uniform.json"
+    assert cli(["validate", "rhomboid", str(cases), "-o", str(uniform), "--out", str(tmp_path / "runs"),
+                "--workers", "1"]) == 0
+    old = json.loads(uniform.read_text())
+    assert old["settings"]["coarse_factor"] == 1 and old["settings"]["fine_depth_scales"] is None
+    for key in ("coarse_factor", "fine_depth_scales"):
+        del old["settings"][key]
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    assert cli(["validate", "rhomboid", str(cases), "--resume", str(tmp_path / "old.json"), "--coarse-factor", "2",
+                "-o", str(tmp_path / "graded.json"), "--out", str(tmp_path / "runs")]) != 0
+    assert "setting 'coarse_factor' is 1 there but 2 here" in capsys.readouterr().err
+
+
 def _record_prepared_rows(run_dir, case, *args):
     """Stands in for a run: writes which rows' inputs exist as this row starts."""
     prepared = sorted(p.parent.name for p in Path(run_dir).parent.glob("point-*/in.lammps"))
