@@ -120,3 +120,14 @@ def test_a_sequence_scene_refuses_a_graded_target_by_name():
     text = datafiles.TINY_SEQUENCE.read_text().replace("spacing_um = 60", "spacing_um = 60\ncoarse_factor = 2")
     with pytest.raises(ValueError, match="target.coarse_factor.*rhomboid_2d only"):
         parse_scene(text)
+
+
+def test_pictures_draw_each_particle_of_a_graded_target_one_of_its_own_spacings(tmp_path):
+    import json
+
+    from erosim.workflow.pictures import particle_spacing
+
+    (tmp_path / "scene.json").write_text(json.dumps({"kind": "rhomboid_2d", "spacing_m": 1e-5, "coarse_factor": 2}))
+    assert list(particle_spacing(tmp_path, np.array([1, 2, 2, 1]))) == [1e-5, 2e-5, 2e-5, 1e-5]
+    (tmp_path / "scene.json").write_text(json.dumps({"kind": "rhomboid_2d", "spacing_m": 1e-5}))
+    assert particle_spacing(tmp_path, np.array([1, 1])) == 1e-5

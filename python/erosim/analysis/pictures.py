@@ -63,7 +63,7 @@ def _plt():
     return plt
 
 
-def _draw_2d(ax, frame: DumpFrame, column: str, spacing: float, outlines, norm, window=None, cmap="viridis"):
+def _draw_2d(ax, frame: DumpFrame, column: str, spacing, outlines, norm, window=None, cmap="viridis"):
     from matplotlib.patches import Polygon
 
     x, y, c = frame["x"], frame["y"], frame[column]
@@ -75,11 +75,13 @@ def _draw_2d(ax, frame: DumpFrame, column: str, spacing: float, outlines, norm, 
     if window is not None:
         ax.set_xlim(1e3 * window[0], 1e3 * window[1])
         ax.set_ylim(1e3 * window[2], 1e3 * window[3])
-    # marker size in points^2 so that a marker spans one spacing at the axes' scale
+    # marker size in points^2 so that a marker spans one spacing at the axes' scale (spacing: one
+    # number, or one per particle in a graded target)
     ax.figure.canvas.draw()
     bbox = ax.get_window_extent()
     span = ax.get_xlim()[1] - ax.get_xlim()[0]
-    side_pt = max(0.5, 1e3 * spacing / span * bbox.width * 72.0 / ax.figure.dpi)
+    each = np.broadcast_to(np.asarray(spacing, dtype=float), x.shape)[sel]
+    side_pt = np.maximum(0.5, 1e3 * each / span * bbox.width * 72.0 / ax.figure.dpi)
     sc = ax.scatter(1e3 * x[sel], 1e3 * y[sel], c=c[sel], s=side_pt ** 2, marker="s", cmap=cmap, norm=norm,
                     linewidths=0)
     for eid, verts in outlines.items():
@@ -105,13 +107,14 @@ def _norm(values, column):
     return Normalize(lo, hi)
 
 
-def snapshot_2d(frame: DumpFrame, column: str, path, spacing: float, outlines=None, time: float | None = None,
+def snapshot_2d(frame: DumpFrame, column: str, path, spacing, outlines=None, time: float | None = None,
                 window=None) -> Path:
-    """A 2D target frame coloured by `column` with erodent outlines {id: (k, 2)} drawn."""
+    """A 2D target frame coloured by `column` with erodent outlines {id: (k, 2)} drawn; `spacing`
+    one number, or one per particle (a graded target)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     if window is None:
-        window = _auto_window(frame, outlines or {}, spacing)
+        window = _auto_window(frame, outlines or {}, float(np.min(spacing)))
     sc = _draw_2d(ax, frame, column, spacing, outlines or {}, _norm(frame[column], column), window)
     fig.colorbar(sc, ax=ax, label=LABELS.get(column, column), shrink=0.8)
     ax.set_title(f"step {frame.step}" + (f", t = {1e6 * time:.2f} us" if time is not None else ""))
@@ -156,17 +159,19 @@ def snapshot_3d(frame: DumpFrame, column: str, path, min_height: float | None = 
     return _save(fig, path)
 
 
-def animate_2d(frames: list[DumpFrame], column: str, path, spacing: float, outlines: list[dict] | None = None,
+def animate_2d(frames: list[DumpFrame], column: str, path, spacing, outlines: list[dict] | None = None,
                times: list[float] | None = None, fps: int = 5, window=None) -> Path:
-    """An animated GIF, one image per frame, on one colour scale and one window."""
+    """An animated GIF, one image per frame, on one colour scale and one window; `spacing` one
+    number, or a list with each frame's per-particle spacings (a graded target)."""
     from matplotlib.animation import PillowWriter
 
     if not frames:
         raise ValueError("an animation needs at least one dump frame")
     plt = _plt()
     outlines = outlines or [{} for _ in frames]
+    spacings = spacing if isinstance(spacing, list) else [spacing] * len(frames)
     if window is None:
-        boxes = [_auto_window(f, o, spacing) for f, o in zip(frames, outlines)]
+        boxes = [_auto_window(f, o, float(np.min(s))) for f, o, s in zip(frames, outlines, spacings)]
         window = (min(b[0] for b in boxes), max(b[1] for b in boxes), min(b[2] for b in boxes),
                   max(b[3] for b in boxes))
     norm = _norm(np.concatenate([f[column] for f in frames]), column)
@@ -177,7 +182,7 @@ def animate_2d(frames: list[DumpFrame], column: str, path, spacing: float, outli
     with writer.saving(fig, str(tmp), dpi=100):
         for k, frame in enumerate(frames):
             ax.clear()
-            sc = _draw_2d(ax, frame, column, spacing, outlines[k], norm, window)
+            sc = _draw_2d(ax, frame, column, spacings[k], outlines[k], norm, window)
             if k == 0:
                 fig.colorbar(sc, ax=ax, label=LABELS.get(column, column), shrink=0.8)
             t = times[k] if times else None

@@ -17,6 +17,24 @@ def _spacing(run_dir: Path) -> float:
     return float(scene["single"]["spacing_m"] if scene.get("kind") == "sequence_2d" else scene["spacing_m"])
 
 
+def particle_spacing(run_dir: Path, types=None):
+    """Each particle's spacing: the scene's one, or in a graded target (coarse_factor 2) the
+    spacing of each particle's type (1: fine, 2: coarse) from `types`."""
+    scene = json.loads((run_dir / "scene.json").read_text())
+    dx = _spacing(run_dir)
+    factor = scene.get("coarse_factor", 1) if scene.get("kind") != "sequence_2d" else 1
+    if factor == 1 or types is None:
+        return dx
+    import numpy as np
+
+    return np.where(np.asarray(types) == 2, factor * dx, dx)
+
+
+def _columns(run_dir: Path, column: str) -> list[str]:
+    graded = json.loads((run_dir / "scene.json").read_text()).get("coarse_factor", 1) != 1
+    return ["id", "type", "x", "y", column] if graded else ["id", "x", "y", column]
+
+
 def frame_files(run_dir: Path, column: str) -> list[tuple[int, Path]]:
     """Dump files holding `column`, one per step (the series first where steps repeat)."""
     files: dict[int, Path] = {}
@@ -40,14 +58,14 @@ def snapshots(run_dir: Path, field: str, times_s: list[float] | None = None) -> 
     files = frame_files(run_dir, column)
     traj = read_trajectories(trajectory_files(run_dir))
     shapes = run_erodent_shapes(run_dir)
-    dx = _spacing(run_dir)
     frame_times = [pictures.step_time(traj, s) for s, _ in files]
     chosen = [len(files) - 1] if not times_s else \
         [min(range(len(files)), key=lambda k: abs(frame_times[k] - t)) for t in times_s]
     out = []
     for k in dict.fromkeys(chosen):
         step, path = files[k]
-        frame = read_frame(path, ["id", "x", "y", column])
+        frame = read_frame(path, _columns(run_dir, column))
+        dx = particle_spacing(run_dir, frame["type"] if "type" in _columns(run_dir, column) else None)
         t = frame_times[k]
         name = run_dir / f"snapshot_{column.removeprefix('d_sph_')}_{1e6 * t:.2f}us.png"
         out.append(pictures.snapshot_2d(frame, column, name, dx, pictures.erodent_outlines(traj, shapes, t), t))
@@ -64,8 +82,10 @@ def animation(run_dir: Path, field: str, fps: int = 5, max_frames: int = 200) ->
         files = [files[i] for i in keep]
     traj = read_trajectories(trajectory_files(run_dir))
     shapes = run_erodent_shapes(run_dir)
-    frames = [read_frame(p, ["id", "x", "y", column]) for _, p in files]
+    frames = [read_frame(p, _columns(run_dir, column)) for _, p in files]
+    graded = "type" in _columns(run_dir, column)
+    spacing = [particle_spacing(run_dir, f["type"]) for f in frames] if graded else _spacing(run_dir)
     times = [pictures.step_time(traj, s) for s, _ in files]
     outlines = [pictures.erodent_outlines(traj, shapes, t) for t in times]
     return pictures.animate_2d(frames, column, run_dir / f"impacts_{column.removeprefix('d_sph_')}.gif",
-                               _spacing(run_dir), outlines, times, fps)
+                               spacing, outlines, times, fps)
