@@ -107,14 +107,16 @@ fidelity-rows: install
 # an earlier report of the rung: its finished rows are kept, a row killed mid-run goes on from
 # its checkpoint (FINE_SPACING=40 gives the 40 um rung with the same artificial stress)
 # SURFACE=planes: the face-plane contact of the records made before the exact one (named _as,
-# the exact ones _exact); POINTS= a comma list of rows
+# the exact ones _exact); POINTS= a comma list of rows; COARSE=2: graded targets (docs/scenes.md;
+# about 0.6 of the particles and CPU time; reports named _graded)
 FINE_SPACING ?= 20
 RESUME ?=
 SURFACE ?= exact
-FINE_REPORT = docs/validation_rhomboid_2d_$(FINE_SPACING)um_$(if $(filter planes,$(SURFACE)),as,exact).json
+COARSE ?= 1
+FINE_REPORT = docs/validation_rhomboid_2d_$(FINE_SPACING)um_$(if $(filter planes,$(SURFACE)),as,exact)$(if $(filter 2,$(COARSE)),_graded).json
 fidelity-rows-fine: install
 	$(VENV)/bin/erosim validate rhomboid data/rhomboid_impacts_al6061.csv --spacing-um $(FINE_SPACING) \
-	  --artificial-stress 0.3 --contact-surface $(SURFACE) --workers $(JOBS) --out runs/validation \
+	  --artificial-stress 0.3 --contact-surface $(SURFACE) --coarse-factor $(COARSE) --workers $(JOBS) --out runs/validation \
 	  $(if $(RESUME),--resume $(RESUME)) $(if $(POINTS),--points $(POINTS)) -o $(FINE_REPORT)
 
 # the full 3D rung: the whole prism (free end faces) at FULL3D_SPACING, two ranks a row; at 120 um
