@@ -131,3 +131,25 @@ def test_pictures_draw_each_particle_of_a_graded_target_one_of_its_own_spacings(
     assert list(particle_spacing(tmp_path, np.array([1, 2, 2, 1]))) == [1e-5, 2e-5, 2e-5, 1e-5]
     (tmp_path / "scene.json").write_text(json.dumps({"kind": "rhomboid_2d", "spacing_m": 1e-5}))
     assert particle_spacing(tmp_path, np.array([1, 1])) == 1e-5
+
+
+def test_a_convergence_ladder_over_the_grading_reports_its_cost_and_its_effect(tmp_path):
+    """`erosim convergence scene --vary target.coarse_factor=2,1` measures what the grading costs
+    and changes, as for any setting: the uniform target is the reference (the finer), the graded
+    one has fewer particles and is reported against it for every output, with no Richardson
+    estimate (a grading is not a spacing ladder)."""
+    import json
+
+    from erosim.cli import main as cli
+
+    scene = tmp_path / "row2_120um.toml"
+    text = (datafiles.WORKFLOWS / "rhomboid_2d" / "row2.toml").read_text()
+    scene.write_text(text.replace("spacing_um = 40", "spacing_um = 120").replace("nprocs = 2", "nprocs = 1"))
+    report = tmp_path / "report.json"
+    assert cli(["convergence", str(scene), "--vary", "target.coarse_factor=2,1", "--workers", "1",
+                "--out", str(tmp_path / "runs"), "-o", str(report)]) == 0
+    rep = json.loads(report.read_text())
+    assert rep["settings"] == [2, 1] and rep["settings"][rep["reference_index"]] == 1
+    assert rep["particles"][0] < 0.8 * rep["particles"][1]
+    depth = rep["outputs"]["depth_um"]
+    assert abs(depth["change_vs_reference"][0]) < 0.03 and depth["richardson"] is None
