@@ -139,8 +139,8 @@ FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_
   docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_full3d_60um.json \
   docs/validation_rhomboid_2d_40um.json \
   docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_20um_as.json \
-  docs/validation_rhomboid_2d_10um_as.json docs/validation_rhomboid_2d_40um_exact.json \
-  docs/validation_rhomboid_2d_20um_exact.json
+  docs/validation_rhomboid_2d_10um_as.json docs/validation_rhomboid_2d_10um_as_graded.json \
+  docs/validation_rhomboid_2d_40um_exact.json docs/validation_rhomboid_2d_20um_exact.json
 fidelity-table: install
 	$(VENV)/bin/erosim report fidelity $(FIDELITY_REPORTS) -o docs/fidelity_table.md
 
@@ -151,6 +151,7 @@ VALIDATION_RECORDS ?= docs/validation_rhomboid_2d_20um_exact.json docs/validatio
   docs/validation_rhomboid_2d_120um.json docs/validation_rhomboid_2d_60um.json docs/validation_rhomboid_2d_40um.json \
   docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_40um_exact.json \
   docs/validation_rhomboid_2d_20um_as.json docs/validation_rhomboid_2d_10um_as.json \
+  docs/validation_rhomboid_2d_10um_as_graded.json \
   docs/validation_rhomboid_slice3d_60um.json docs/validation_rhomboid_full3d_120um.json \
   docs/validation_rhomboid_full3d_60um.json \
   docs/sample_alumina_90deg_10um.json docs/sample_alumina_90deg_10um_seed2.json \
