@@ -49,8 +49,8 @@ def add_parser(sub):
     p.add_argument("--coarse-factor", type=int, choices=[1, 2], default=1,
                    help="2: graded 2D targets, the spacing in a band at the surface (--fine-depth-scales deep) and "
                         "twice it below: a third to a half fewer particles and CPU seconds for the same crater depth and "
-                        "area; lip heights at 10-20 um came out 20-35 %% lower (docs/scenes.md, graded targets); 1: one "
-                        "spacing throughout (default)")
+                        "area; lip heights at 10-20 um (rim flaps a column or two wide) moved by -35 to +1 %% "
+                        "(docs/scenes.md, graded targets); 1: one spacing throughout (default)")
     p.add_argument("--fine-depth-scales", type=float, default=FINE_DEPTH_SCALES, metavar="K",
                    help=f"with --coarse-factor 2: the fine band's depth in crater scales (default {FINE_DEPTH_SCALES:g})")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per run")

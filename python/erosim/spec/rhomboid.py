@@ -41,7 +41,7 @@ class RhomboidImpact(TargetPhysics):
     coarse_factor: Literal[1, 2] = Field(
         1, description="1: one spacing throughout; 2: a graded target, a band of spacing_m at the surface "
                        "(fine_depth_scales crater scales deep, the whole width) above particles twice as far apart: "
-                       "the same depth and crater area for 0.6 of the cost, lips at 10-20 um lower (docs/scenes.md)")
+                       "the same depth and crater area for 0.6 of the cost; lips at 10-20 um less sure (docs/scenes.md)")
     fine_depth_scales: float = Field(FINE_DEPTH_SCALES, ge=1.0, le=16.0,
                                      description="graded target: depth of its fine band in crater scales")
     boundary: Literal["held", "absorbing"] = Field(
