@@ -12,17 +12,16 @@ from ..analysis.dumps import dump_series, read_frame, read_header
 from ..analysis.erodents import read_trajectories, run_erodent_shapes, trajectory_files
 
 
-def _spacing(run_dir: Path) -> float:
+def _scene_grading(run_dir: Path) -> tuple[float, int]:
+    """The scene's spacing and coarse factor (2 for a graded rhomboid_2d target, else 1), read once."""
     scene = json.loads((run_dir / "scene.json").read_text())
-    return float(scene["single"]["spacing_m"] if scene.get("kind") == "sequence_2d" else scene["spacing_m"])
+    if scene.get("kind") == "sequence_2d":
+        return float(scene["single"]["spacing_m"]), 1
+    return float(scene["spacing_m"]), int(scene.get("coarse_factor", 1))
 
 
-def particle_spacing(run_dir: Path, types=None):
-    """Each particle's spacing: the scene's one, or in a graded target (coarse_factor 2) the
-    spacing of each particle's type (1: fine, 2: coarse) from `types`."""
-    scene = json.loads((run_dir / "scene.json").read_text())
-    dx = _spacing(run_dir)
-    factor = scene.get("coarse_factor", 1) if scene.get("kind") != "sequence_2d" else 1
+def _spacings(dx: float, factor: int, types=None):
+    """dx, or in a graded target each particle's spacing by its type (1: fine, 2: coarse)."""
     if factor == 1 or types is None:
         return dx
     import numpy as np
@@ -30,9 +29,14 @@ def particle_spacing(run_dir: Path, types=None):
     return np.where(np.asarray(types) == 2, factor * dx, dx)
 
 
-def _columns(run_dir: Path, column: str) -> list[str]:
-    graded = json.loads((run_dir / "scene.json").read_text()).get("coarse_factor", 1) != 1
-    return ["id", "type", "x", "y", column] if graded else ["id", "x", "y", column]
+def particle_spacing(run_dir: Path, types=None):
+    """Each particle's spacing: the scene's one, or in a graded target (coarse_factor 2) the
+    spacing of each particle's type (1: fine, 2: coarse) from `types`."""
+    return _spacings(*_scene_grading(run_dir), types)
+
+
+def _frame_columns(factor: int, column: str) -> list[str]:
+    return ["id", "type", "x", "y", column] if factor != 1 else ["id", "x", "y", column]
 
 
 def frame_files(run_dir: Path, column: str) -> list[tuple[int, Path]]:
@@ -58,17 +62,18 @@ def snapshots(run_dir: Path, field: str, times_s: list[float] | None = None) -> 
     files = frame_files(run_dir, column)
     traj = read_trajectories(trajectory_files(run_dir))
     shapes = run_erodent_shapes(run_dir)
+    dx, factor = _scene_grading(run_dir)
     frame_times = [pictures.step_time(traj, s) for s, _ in files]
     chosen = [len(files) - 1] if not times_s else \
         [min(range(len(files)), key=lambda k: abs(frame_times[k] - t)) for t in times_s]
     out = []
     for k in dict.fromkeys(chosen):
         step, path = files[k]
-        frame = read_frame(path, _columns(run_dir, column))
-        dx = particle_spacing(run_dir, frame["type"] if "type" in _columns(run_dir, column) else None)
+        frame = read_frame(path, _frame_columns(factor, column))
+        spacing = _spacings(dx, factor, frame["type"] if factor != 1 else None)
         t = frame_times[k]
         name = run_dir / f"snapshot_{column.removeprefix('d_sph_')}_{1e6 * t:.2f}us.png"
-        out.append(pictures.snapshot_2d(frame, column, name, dx, pictures.erodent_outlines(traj, shapes, t), t))
+        out.append(pictures.snapshot_2d(frame, column, name, spacing, pictures.erodent_outlines(traj, shapes, t), t))
     return out
 
 
@@ -82,9 +87,9 @@ def animation(run_dir: Path, field: str, fps: int = 5, max_frames: int = 200) ->
         files = [files[i] for i in keep]
     traj = read_trajectories(trajectory_files(run_dir))
     shapes = run_erodent_shapes(run_dir)
-    frames = [read_frame(p, _columns(run_dir, column)) for _, p in files]
-    graded = "type" in _columns(run_dir, column)
-    spacing = [particle_spacing(run_dir, f["type"]) for f in frames] if graded else _spacing(run_dir)
+    dx, factor = _scene_grading(run_dir)
+    frames = [read_frame(p, _frame_columns(factor, column)) for _, p in files]
+    spacing = [_spacings(dx, factor, f["type"]) for f in frames] if factor != 1 else dx
     times = [pictures.step_time(traj, s) for s, _ in files]
     outlines = [pictures.erodent_outlines(traj, shapes, t) for t in times]
     return pictures.animate_2d(frames, column, run_dir / f"impacts_{column.removeprefix('d_sph_')}.gif",
