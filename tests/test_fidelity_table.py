@@ -51,9 +51,20 @@ def test_each_rung_is_summarised_as_counted_by_hand(cases):
     assert (s["mechanisms_right"], s["mechanisms_measured"]) == (3, 3)
     assert (s["tumbling_right"], s["tumbling_judged"]) == (2, 3)
     assert s["cpu_s_total"] == 450.0 and s["cpu_s_median_row"] == 100.0
+    assert s["rim_asymmetry_percent"] is None          # the rows predate the rims
     r = rung_summary(RP, ref)
     assert r["depth_mape_percent"] == pytest.approx(20.0) and r["lip_mape_percent"] is None
     assert (r["mechanisms_right"], r["tumbling_right"]) == (2, 3)
+
+
+def test_the_rim_asymmetry_is_averaged_over_the_symmetric_rows_only(cases):
+    """Rims 40 / 30 um on row 1 (normal, theta 0: 28.6 %); row 6's 100 / 20 are oblique and
+    do not count: the rung's asymmetry is row 1's, over one row."""
+    report = json.loads(json.dumps(SPH))
+    report["rows"][0].update(lip_front_um=40.0, lip_rear_um=30.0)
+    report["rows"][1].update(lip_front_um=100.0, lip_rear_um=20.0)
+    s = rung_summary(report, reference_predictions(cases))
+    assert s["rim_asymmetry_percent"] == pytest.approx(100 * 10 / 35) and s["rim_asymmetry_rows"] == 1
 
 
 def test_expected_sense_follows_the_measured_mechanism():
@@ -94,8 +105,8 @@ def _fidelity_table(tmp_path, cases, reports):
 
 def test_the_command_writes_the_table_with_every_rung_and_the_reference_model(tmp_path, cases):
     text = _fidelity_table(tmp_path, cases, [RP, SPH])
-    assert "| rigid-plastic 2D | 3 | 20.0 | - | 2 / 3 | 3 / 3 | 4.0 | 1.50 |" in text
-    assert "| SPH 2D, 40 um | 3 | 28.3 | 35.0 | 3 / 3 | 2 / 3 | 450.0 | 100.00 |" in text
+    assert "| rigid-plastic 2D | 3 | 20.0 | - | - | 2 / 3 | 3 / 3 | 4.0 | 1.50 |" in text
+    assert "| SPH 2D, 40 um | 3 | 28.3 | 35.0 | - | 3 / 3 | 2 / 3 | 450.0 | 100.00 |" in text
     # the reference model's depth errors: +10, +30, +50 % -> 30 %; lip -20, -50 % -> 35 %
     assert "depth MAPE 30.0 %, lip MAPE 35.0 %" in text
     assert "| 6 | 200 | 260 (30) | 160 (-20) | 150 (-25) |" in text
@@ -158,6 +169,20 @@ def test_the_at_rest_mark_and_its_legend_appear_only_with_a_row_at_rest(tmp_path
     report["rows"][2]["erodent_at_rest"] = True
     text, _ = _validation_markdown(tmp_path, cases, report, "lodged")
     assert "| backward (at rest) |" in text and "(at rest): the erodent stayed in its crater" in text
+
+
+def test_the_two_rims_are_listed_with_the_normal_impacts_asymmetry(tmp_path, cases):
+    """Row 1 (normal, theta 0) with rims 40 and 30 um: asymmetry 10 / 35 = 28.6 %; row 6 (oblique) has its
+    rims listed but no asymmetry; a report whose rows predate the rims has no such section."""
+    text, _ = _validation_markdown(tmp_path, cases, SPH, "no_rims")
+    assert "The two rims" not in text
+    report = json.loads(json.dumps(SPH))
+    report["rows"][0].update(lip_front_um=40.0, lip_rear_um=30.0, rim_asymmetry_percent=100 * 10 / 35)
+    report["rows"][1].update(lip_front_um=100.0, lip_rear_um=20.0, rim_asymmetry_percent=None)
+    text, _ = _validation_markdown(tmp_path, cases, report, "rims")
+    assert "| 1 | 90 | 50 | 40.0 | 30.0 | 28.6 |" in text
+    assert "| 6 | 76 | 200 | 100.0 | 20.0 | - |" in text
+    assert "Rim asymmetry of the symmetric impacts: 28.6 % on average over 1 rows (largest 28.6 %)." in text
 
 
 def _rung(spacing, depths, eps=0.3):

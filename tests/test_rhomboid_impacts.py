@@ -41,6 +41,9 @@ def test_square_at_normal_incidence_leaves_a_symmetric_crater(row1):
     assert np.nanmax(np.abs(profile - profile[::-1])) <= dx
     below = np.where(profile < surface - 0.25 * dx)[0]
     assert abs(centres[below[0]] + centres[below[-1]]) <= dx
+    # and so are its two rims, whose higher one is the lip
+    assert abs(summary["lip_front_um"] - summary["lip_rear_um"]) <= 1e6 * dx
+    assert summary["lip_um"] == max(summary["lip_front_um"], summary["lip_rear_um"]) > 0.0
     traj = np.loadtxt(run_dir / "erodent.txt")
     v, w = traj[-1][6:9], traj[-1][11]
     assert v[1] > 0.0 and abs(v[0]) < 1e-3 * 29.0
@@ -80,6 +83,8 @@ def test_row6_piles_up_and_leaves_spinning_forward(oblique):
     s = oblique[6]
     assert s["mechanism"] == "pile-up" and s["removed_particles"] == 0
     assert s["lip_um"] > 20.0 and s["depth_um"] > 40.0
+    # rolling forward, it piles the material up ahead of it (measured: a 203 um lip)
+    assert s["lip_um"] == s["lip_front_um"] > s["lip_rear_um"]
     assert s["rebound_tumbling"] == "forward" and s["final_spin_rad_per_s"] < 0.0
 
 
@@ -155,5 +160,6 @@ def test_a_whole_prism_in_full_3d_cuts_a_trench_as_long_as_itself(tmp_path):
     # a crater (half a spacing: the flat far field reads within 2 um), deepest not in the middle
     assert s["depth_um"] > 0.5e6 * dx and s["depth_um"] >= s["depth_mid_section_um"] > 0.0
     assert s["lip_um"] >= s["lip_mid_section_um"]
+    assert s["lip_um"] == max(s["lip_front_um"], s["lip_rear_um"])
     assert abs(s["crater_length_um"] - 1e6 * thickness) <= 2e6 * dx
     assert s["crater_volume_mm3"] > 0.0

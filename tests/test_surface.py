@@ -29,6 +29,23 @@ def test_notch_of_known_depth_and_area():
     assert m["lip_height"] == 0.0
 
 
+def test_the_two_rims_are_read_on_their_own_sides_of_the_crater():
+    """A notch 2 deep with a rim 3 particles high on its left and 1 high on its right: lip 3 dx,
+    left rim 3 dx, right rim 1 dx; a far raised bump is not a rim."""
+    dx = 1.0
+    x, y = _lattice(30, 6, dx)
+    notch = (np.abs(x) < 2.0) & (y > -2 * dx)
+    x, y = x[~notch], y[~notch]
+    x = np.append(x, [-2.5, -2.5, -2.5, 2.5, 13.5])        # rims beside the notch, a bump far off
+    y = np.append(y, [0.5, 1.5, 2.5, 0.5, 0.5])
+    c, p = surface_profile(x, y, dx, -15.0, 15.0)
+    m = crater_metrics_2d(c, p, 0.0, tolerance=0.02 * dx)
+    assert m["depth"] == pytest.approx(2 * dx)
+    assert m["lip_height"] == pytest.approx(3 * dx)
+    assert m["lip_left_height"] == pytest.approx(3 * dx)
+    assert m["lip_right_height"] == pytest.approx(1 * dx)
+
+
 def test_pileup_and_subsurface_void_are_seen_as_a_profilometer_would():
     dx = 1.0
     x, y = _lattice(10, 6, dx)

@@ -27,6 +27,11 @@ def test_report_has_the_documented_fields_and_errors(tmp_path):
     assert row["point"] == 1 and row["mechanism"] in ("pile-up", "chip separation", "tunnelling")
     assert row["error_percent_depth_um"] == pytest.approx(100 * (row["depth_um"] / 114 - 1))
     assert rep["mape_percent"]["depth_um"] == pytest.approx(abs(row["error_percent_depth_um"]))
+    # the lip is the higher of the two rims; a normal impact's rims give the report its asymmetry
+    assert row["lip_um"] == max(row["lip_front_um"], row["lip_rear_um"])
+    mean_rim = 0.5 * (row["lip_front_um"] + row["lip_rear_um"])
+    assert row["rim_asymmetry_percent"] == pytest.approx(100 * abs(row["lip_front_um"] - row["lip_rear_um"]) / mean_rim)
+    assert rep["rim_asymmetry_percent_mean"] == pytest.approx(row["rim_asymmetry_percent"])
     assert rep["settings"]["spacing_um"] == 80
     # the cost: CPU and LAMMPS's memory estimate of the one-rank run, as its log gives it
     from erosim.analysis.lammps_output import memory_mb
@@ -49,6 +54,21 @@ def test_report_has_the_documented_fields_and_errors(tmp_path):
     rep2 = json.loads(out2.read_text())
     assert rep2["settings"]["target_materials"] == ["al_renamed"]
     assert rep2["rows"][0]["depth_um"] == row["depth_um"] and rep2["rows"][0]["lip_um"] == row["lip_um"]
+
+
+@pytest.mark.parametrize(("front", "rear", "alpha", "theta", "expected"), [
+    (40.0, 30.0, 90, 0, 100 * 10 / 35),  # symmetric: the rims differ by 10 um about a mean of 35
+    (30.0, 30.0, 90, 0, 0.0),
+    (40.0, 30.0, 76, 14, None),          # oblique: the rims differ by the physics
+    (40.0, 30.0, 90, 10, None),          # normal, but the tilted diagonal breaks the symmetry
+    (None, 30.0, 90, 0, None),           # a row that predates the rims
+    (0.0, 0.0, 90, 0, None),             # no pile-up at all
+])
+def test_rim_asymmetry_is_read_only_where_symmetry_says_the_rims_are_equal(front, rear, alpha, theta, expected):
+    from erosim.analysis.validation_report import rim_asymmetry_percent
+
+    got = rim_asymmetry_percent({"lip_front_um": front, "lip_rear_um": rear}, {"alpha_deg": alpha, "theta_deg": theta})
+    assert got == (None if expected is None else pytest.approx(expected))
 
 
 def test_rows_are_checked_before_anything_runs(tmp_path):

@@ -159,7 +159,9 @@ def crater_metrics_2d(centres: np.ndarray, profile: np.ndarray, surface: float, 
     The crater is the contiguous stretch below the level (by more than `tolerance`) around the
     deepest point; the pile-up the contiguous stretches above it that border the crater, so
     that far-field ripples of the surface do not add to either; without a crater every raised
-    stretch is pile-up."""
+    stretch is pile-up.  The lip height is the highest pile-up point; the two rims' heights, left
+    (-x) and right (+x) of the deepest point, go beside it, since at normal incidence their
+    difference shows how far one lip reading can be trusted."""
     below = surface - profile
     cell = float(centres[1] - centres[0])
     i_min = int(np.nanargmax(below))
@@ -172,13 +174,17 @@ def crater_metrics_2d(centres: np.ndarray, profile: np.ndarray, surface: float, 
     has_crater = below[i_min] > tolerance
     reach = max(3, hi - lo + 1)
     pile, lip, k = 0.0, 0.0, 0
+    rims = [0.0, 0.0]  # the highest raised point left (-x) and right (+x) of the deepest one
     while k < len(up):
         if up[k]:
             a, b = _run_around(up, k)
             near = (not has_crater) or (lo - reach <= b + 1 and a - 1 <= hi + reach)
             if near:
                 pile += float(above[a:b + 1].sum() * cell)
-                lip = max(lip, float(above[a:b + 1].max()))
+                top = a + int(np.argmax(above[a:b + 1]))
+                lip = max(lip, float(above[top]))
+                side = 0 if top < i_min else 1
+                rims[side] = max(rims[side], float(above[top]))
             k = b + 1
         else:
             k += 1
@@ -188,6 +194,8 @@ def crater_metrics_2d(centres: np.ndarray, profile: np.ndarray, surface: float, 
     return {
         "depth": float(max(below[i_min], 0.0)),
         "lip_height": lip,
+        "lip_left_height": rims[0],
+        "lip_right_height": rims[1],
         "crater_area": float(crater.sum() * cell),
         "pileup_area": pile,
         "x_deepest": float(centres[i_min]),

@@ -57,6 +57,24 @@ def percent_error(pred, meas):
     return None if pred is None or meas in (None, 0.0) else 100.0 * (pred - meas) / meas
 
 
+def is_mirror_symmetric(case: dict) -> bool:
+    """A row whose impact is mirror-symmetric about the target normal: normal incidence
+    (alpha 90 deg) with the long diagonal along the normal (theta 0)."""
+    alpha, theta = case.get("alpha_deg"), case.get("theta_deg")
+    return alpha is not None and theta is not None and float(alpha) == 90.0 and float(theta) == 0.0
+
+
+def rim_asymmetry_percent(row: dict, case: dict) -> float | None:
+    """How far a symmetric impact's two rims differ, |front - rear| over their mean (%): by
+    symmetry they would be equal, so this is the scatter of one lip reading at the run's
+    resolution.  None where the impact is not mirror-symmetric (the rims differ by the physics)
+    and where a rim is missing."""
+    front, rear = row.get("lip_front_um"), row.get("lip_rear_um")
+    if front is None or rear is None or not is_mirror_symmetric(case) or front + rear <= 0.0:
+        return None
+    return 100.0 * abs(front - rear) / (0.5 * (front + rear))
+
+
 def mape(errors):
     vals = [abs(e) for e in errors if e is not None]
     return float(np.mean(vals)) if vals else None
@@ -112,6 +130,29 @@ def shown_path(path: str | Path) -> str:
         return str(path)
 
 
+def rim_lines(rows: list[dict], reference: dict) -> list[str]:
+    """The two rims of each crater (front: the side the erodent flies towards, +x at normal
+    incidence), with a symmetric impact's rim asymmetry, the scatter of one lip reading; none for
+    reports whose rows predate the rims."""
+    rimmed = [r for r in rows if r.get("lip_front_um") is not None and r.get("lip_rear_um") is not None]
+    if not rimmed:
+        return []
+    lines = ["## The two rims", "",
+             "The lip height is the higher of a crater's two rims.  At normal incidence with the "
+             "diagonal along the normal (theta 0) the two would stand equally high by symmetry, so their difference is the scatter of one lip reading at "
+             "this resolution: a lip error within it cannot be told from that scatter.", "",
+             "| point | alpha | lip meas. | front rim | rear rim | rim asymmetry % |", "| --- | --- | --- | --- | --- | --- |"]
+    for r in rimmed:
+        alpha = r.get("alpha_deg", reference.get(r["point"], {}).get("alpha_deg"))
+        lines.append(f"| {r['point']} | {fmt(alpha)} | {fmt(r.get('measured_lip_um'))} | {fmt(r['lip_front_um'], 1)} "
+                     f"| {fmt(r['lip_rear_um'], 1)} | {fmt(r.get('rim_asymmetry_percent'), 1)} |")
+    asym = [r["rim_asymmetry_percent"] for r in rimmed if r.get("rim_asymmetry_percent") is not None]
+    if asym:
+        lines += ["", f"Rim asymmetry of the symmetric impacts: {np.mean(asym):.1f} % on average over {len(asym)} rows "
+                  f"(largest {max(asym):.1f} %)."]
+    return lines + [""]
+
+
 def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | None = None) -> Path:
     """Write the Markdown report (and its plot) to ``out``; returns its path."""
     out = Path(out)
@@ -158,6 +199,7 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
               "chips is a chip-separation one from 0.5 (docs/analysis.md)." + AT_REST_LEGEND * any(
                   r.get("erodent_at_rest") for r in rows), "",
               f"![predicted against measured]({plot.name})", ""]
+    lines += rim_lines(rows, reference)
     if report.get("notes"):
         lines += ["## Notes", "", *report["notes"], ""]
     out.write_text("\n".join(lines))

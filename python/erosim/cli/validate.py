@@ -13,7 +13,7 @@ import typing
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error
+from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error, rim_asymmetry_percent
 from ..number_lists import parse_number_list
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, FINE_DEPTH_SCALES, RhomboidImpact
 from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
@@ -236,6 +236,7 @@ def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0
         marker = single_impact.finished_marker(run_dir)
         wall = json.loads(marker.read_text()).get("wall_seconds", 0.0) if marker.is_file() else 0.0
     return {"point": int(case["point"]), "depth_um": s["depth_um"], "lip_um": s["lip_um"] if s["lip_um"] > 0 else None,
+            "lip_front_um": s.get("lip_front_um"), "lip_rear_um": s.get("lip_rear_um"),
             "crater_area_um2": s["crater_area_um2"], "crater_volume_mm3": s["crater_volume_mm3"],
             "rebound_speed_mps": s["rebound_speed_mps"], "rebound_angle_deg": s["rebound_angle_deg"],
             "tumbling": s["tumbling"], "erodent_at_rest": s["erodent_at_rest"],
@@ -363,7 +364,7 @@ def main(args) -> int:
 
 
 # what a row of the report carries; a failed row has each of them None
-ROW_KEYS = ("depth_um", "lip_um", "crater_area_um2", "crater_volume_mm3", "rebound_speed_mps", "rebound_angle_deg",
+ROW_KEYS = ("depth_um", "lip_um", "lip_front_um", "lip_rear_um", "crater_area_um2", "crater_volume_mm3", "rebound_speed_mps", "rebound_angle_deg",
             "tumbling", "primary_spin_change_rad_per_s", "rotation_during_impact_deg", "rebound_tumbling",
             "mechanism", "removed_particles", "removed_mass_mg", "cutting_fraction", "cpu_s", "wall_s", "particles")
 
@@ -462,9 +463,12 @@ def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
             row["measured_" + m] = meas
             row["error_percent_" + m] = percent_error(pred, meas)
         row["measured_mechanism"] = case["measured_mechanism"]
+        row["rim_asymmetry_percent"] = rim_asymmetry_percent(row, case)
     errors = {m: mape([r["error_percent_" + m] for r in rows]) for m in ("depth_um", "lip_um")}
     mech = [r for r in rows if r["measured_mechanism"] and not r.get("error")]
+    asymmetry = [r["rim_asymmetry_percent"] for r in rows if r["rim_asymmetry_percent"] is not None]
     return {"rows": rows, "mape_percent": errors,
+            "rim_asymmetry_percent_mean": float(sum(asymmetry) / len(asymmetry)) if asymmetry else None,
             "mechanisms_right": sum(r["mechanism"] == r["measured_mechanism"] for r in mech),
             "mechanisms_total": len(mech), "settings": settings}
 

@@ -279,16 +279,18 @@ def analyze(run_dir: Path) -> dict:
     m = crater_metrics_2d(centres, profile, surface, tolerance=0.02 * dx)
     # crater and pile-up volumes: the section times the thickness, or (full 3D) the height map
     crater_volume, pileup_volume = m["crater_area"] * spec.thickness_m, m["pileup_area"] * spec.thickness_m
-    depth, lip, whole = m["depth"], m["lip_height"], {}
+    depth, lip, rims, whole = m["depth"], m["lip_height"], (m["lip_left_height"], m["lip_right_height"]), {}
     if spec.whole_thickness:
         # depth and lip are the largest anywhere (the measured quantities' definition): in full
         # 3D the trench need not be deepest in its middle; the section's stay beside them
         whole = _whole_thickness_crater(initial, kept, spec, surface)
         crater_volume, pileup_volume = whole.pop("crater_volume"), whole.pop("pileup_volume")
-        depth, lip = _deepest_section(initial, kept, spec, surface)
+        depth, lip, rims = _deepest_section(initial, kept, spec, surface)
         whole.update({"depth_mid_section_um": 1e6 * m["depth"], "lip_mid_section_um": 1e6 * m["lip_height"]})
     v_in = traj[0][6:9]
     v_out, w_out = traj[-1][6:9], traj[-1][11]
+    # the front rim is the one the erodent flies towards (+x at normal incidence)
+    rear, front = rims if v_in[0] >= 0.0 else rims[::-1]
     turn = tumbling(traj[:, 1], traj[:, 11], np.hypot(traj[:, 16], traj[:, 17]), v_in[0], spec.speed_mps,
                     0.5 * spec.long_diagonal_m)
     rebound_speed = float(math.hypot(v_out[0], v_out[1]))
@@ -296,6 +298,8 @@ def analyze(run_dir: Path) -> dict:
     summary = {
         "depth_um": 1e6 * depth,
         "lip_um": 1e6 * lip,
+        "lip_front_um": 1e6 * front,
+        "lip_rear_um": 1e6 * rear,
         "crater_area_um2": 1e12 * m["crater_area"],
         "crater_volume_mm3": 1e9 * crater_volume,
         "pileup_volume_mm3": 1e9 * pileup_volume,
@@ -344,14 +348,14 @@ def _section_profile(initial: np.ndarray, final: np.ndarray, dx: float, half: fl
     return top_face_profile(edges, final[:, 0].astype(int), final[:, 2:4], dx, -half, half)
 
 
-def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> tuple[float, float]:
-    """Depth and lip height (m) of a full 3D run: the largest over the sections x-y through each
+def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> tuple[float, float, tuple]:
+    """Depth, lip height and the two rims' heights (-x, +x; m) of a full 3D run: the largest over the sections x-y through each
     particle layer along z, each measured as the 2D rungs' profile is (the stylus of
     erosim.analysis.surface.surface_profile), so that the rungs read a crater by the same rule;
     the trench need not be deepest in its middle."""
     dx = spec.spacing_m
     half = 0.5 * spec.target_size()[0]
-    depth = lip = 0.0
+    depth = lip = left = right = 0.0
     for z in np.unique(np.round(initial[:, -1] / dx - 0.5)):
         centre = (z + 0.5) * dx
         ini = initial[np.abs(initial[:, -1] - centre) < 0.5 * dx]
@@ -362,7 +366,8 @@ def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float
         profile, _ = bridge_slits(profile, dx)
         m = crater_metrics_2d(centres, profile, surface, tolerance=0.02 * dx)
         depth, lip = max(depth, m["depth"]), max(lip, m["lip_height"])
-    return depth, lip
+        left, right = max(left, m["lip_left_height"]), max(right, m["lip_right_height"])
+    return depth, lip, (left, right)
 
 
 def _whole_thickness_crater(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> dict:
