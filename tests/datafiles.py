@@ -14,6 +14,8 @@ RESTART_BLOCK = WORKFLOWS / "verification" / "in.restart_block.lmp"
 ABSORBING_BAR = WORKFLOWS / "verification" / "in.absorbing_bar.lmp"
 GRADED_BLOCK = WORKFLOWS / "verification" / "in.graded_block.lmp"   # fine band over coarse particles
 GRADED_WAVE = WORKFLOWS / "verification" / "in.graded_wave.lmp"     # a pulse across the two spacings
+GRADED_BLOCK_3D = WORKFLOWS / "verification" / "in.graded_block_3d.lmp"   # the graded block in 3D
+GRADED_WAVE_3D = WORKFLOWS / "verification" / "in.graded_wave_3d.lmp"     # the pulse in 3D
 
 MATERIALS = DATA / "materials.toml"
 RHOMBOID_IMPACTS = DATA / "rhomboid_impacts_al6061.csv"

@@ -175,31 +175,35 @@ def test_plane_strain_block_conserves_momentum_and_energy(lammps, tmp_path, pair
 
 # ---------------------------------------------------------------- graded targets (per-type h)
 
-def _graded_mass(dump):
+def _graded_mass(dump, dimension=2):
     # columns id type ...: 100 um particles of type 1, 200 um ones of type 2, 2800 kg/m^3
-    return np.where(dump[:, 1] == 1, 2800.0 * 1e-8, 2800.0 * 4e-8)
+    return np.where(dump[:, 1] == 1, 2800.0 * 1e-4**dimension, 2800.0 * 2e-4**dimension)
 
 
+@pytest.mark.parametrize("dimension", [2, 3], ids=["2d", "3d"])
 @pytest.mark.parametrize("artificial_stress, held_after_start", [(0.0, 0.003), (0.3, 0.03)],
                          ids=["plain", "artificial-stress"])
-def test_graded_block_conserves_momentum_and_energy(lammps, artificial_stress, held_after_start):
+def test_graded_block_conserves_momentum_and_energy(lammps, artificial_stress, held_after_start, dimension):
     """Two spacings in one body (pair_coeff ... smoothing): a pair of types interacts with the
     mean h_ij of its two, so its terms stay equal and opposite and the stress power stays the
     work of the forces.  The graded block keeps its linear momentum to 1e-10 and, after the
-    impulsive start (1.6 % of the kinetic energy by step 20, as in a uniform block), its total
-    energy to 0.3 % (plain; measured 0.10 %) and 3 % (artificial stress; measured 2.2 %, as the
-    uniform 2D block's 1.8 %).  A pair that took either particle's own h would push unequally."""
-    run = lammps(datafiles.GRADED_BLOCK, {"AS": artificial_stress})
+    impulsive start (1.6 % of the kinetic energy by step 20 in 2D, 1.4 % in 3D, as in a uniform
+    block), its total energy to 0.3 % (plain; measured 0.10 % in 2D and in 3D) and 3 %
+    (artificial stress; measured 2.2 % in 2D, as the uniform 2D block's 1.8 %, and 1.3 % in
+    3D).  A pair that took either particle's own h would push unequally."""
+    script = datafiles.GRADED_BLOCK if dimension == 2 else datafiles.GRADED_BLOCK_3D
+    run = lammps(script, {"AS": artificial_stress})
     table = read_thermo(run / "log.lammps")[-1]
     ke0, etot = table["KinEng"][0], table["TotEng"]
     assert abs(etot[1] - etot[0]) < 0.02 * ke0
     assert np.max(np.abs(etot[1:] - etot[1])) < held_after_start * ke0
     dump = _dump(run / "final.dump")
     assert set(dump[:, 1]) == {1.0, 2.0}
-    mass = _graded_mass(dump)
+    mass = _graded_mass(dump, dimension)
     p0 = -2.0 * ke0 / 300.0
     assert (mass * dump[:, 6]).sum() == pytest.approx(p0, rel=1e-10)
     assert abs((mass * dump[:, 5]).sum()) < 1e-10 * abs(p0)
+    assert abs((mass * dump[:, 7]).sum()) < 1e-10 * abs(p0)
 
 
 def test_graded_block_restart_keeps_each_types_smoothing_length(lammps):
@@ -216,15 +220,20 @@ def test_graded_block_restart_keeps_each_types_smoothing_length(lammps):
     assert np.max(np.abs(a - b) / scale) < 1e-2
 
 
-def test_a_pulse_crosses_from_fine_to_coarse_particles_with_little_reflection(lammps):
+@pytest.mark.parametrize("dimension", [2, 3], ids=["2d", "3d"])
+def test_a_pulse_crosses_from_fine_to_coarse_particles_with_little_reflection(lammps, dimension):
     """A 2 mm elastic pulse runs from 100 um particles into 200 um ones: the coarse part
     receives within 2 % of the energy it receives when the column is uniform (measured 1.2 %
-    less, the reflection and the coarser lattice's dispersion together), and the kinetic energy
-    left behind in the fine part, which a reflected wave would carry, is under 0.5 % of the
-    pulse's (measured 0.11 %; 0.03 % uniform).  Total energy holds to 0.5 % in both."""
-    uniform = read_thermo(lammps(datafiles.GRADED_WAVE, {"CF": 1}, subdir="uniform") / "log.lammps")[-1]
-    graded = read_thermo(lammps(datafiles.GRADED_WAVE, {"CF": 2}, subdir="graded") / "log.lammps")[-1]
-    pulse = 0.5 * 2800.0 * 1e-8 * 10.0**2 * 8 * 10       # the top 1 mm: 10 rows of 8 particles
+    less in 2D and in 3D, the reflection and the coarser lattice's dispersion together), and
+    the kinetic energy left behind in the fine part, which a reflected wave would carry, is
+    under 0.5 % of the pulse's (measured 0.11 % in 2D, 0.13 % in 3D; 0.03 and 0.04 % uniform).
+    Total energy holds to 0.5 % in both.  A 3D gradient pass that gave a cross pair the h of
+    its first particle passes 11.8 % less and leaves 1.9 % behind."""
+    script = datafiles.GRADED_WAVE if dimension == 2 else datafiles.GRADED_WAVE_3D
+    uniform = read_thermo(lammps(script, {"CF": 1}, subdir="uniform") / "log.lammps")[-1]
+    graded = read_thermo(lammps(script, {"CF": 2}, subdir="graded") / "log.lammps")[-1]
+    # the top 1 mm: 10 layers of 8 (2D) or 8 x 8 (3D) particles
+    pulse = 0.5 * 2800.0 * 1e-4**dimension * 10.0**2 * 8**(dimension - 1) * 10
     for t in (uniform, graded):
         assert t["TotEng"][0] == pytest.approx(pulse, rel=1e-9)
         assert abs(t["TotEng"][-1] - pulse) < 0.005 * pulse
