@@ -26,8 +26,9 @@ SETTINGS = {"fidelity": "sph", "dimension": 2, "spacing_um": 40.0, "rate_model":
             "artificial_stress": 0.0, "contact_surface": "exact"}
 # depth -10 % and +10 % -> 10 %, under the 15 % goal; lip -40 % (row 8 has no measured lip) -> 40 %;
 # row 8 called a pile-up: 1 of 2 mechanisms.  The reference model: depth +10 %, +50 % -> 30 %; lip -20 %.
+# Row 1's rims 30 and 20 um: an asymmetry of 10 / 25 = 40 %.
 STATED = {"settings": SETTINGS,
-          "rows": [_row(1, 90.0, 30.0, "pile-up", 100.0, 50.0, "pile-up"),
+          "rows": [_row(1, 90.0, 30.0, "pile-up", 100.0, 50.0, "pile-up", lip_front_um=30.0, lip_rear_um=20.0),
                    _row(8, 88.0, 5.0, "pile-up", 80.0, None, "chip separation")]}
 # the same model in a periodic slice, row 1 only: depth -20 %, lip -20 %
 SLICE = {"settings": {**SETTINGS, "dimension": 3, "slice_layers": 4},
@@ -120,6 +121,9 @@ def test_the_report_judges_each_goal_from_the_records(tmp_path, cases, capsys):
     # the stated rung's table, the slice against its 2D twin on the slice's one row, both angles
     assert "| 8 | 45 | 51 | 39 | 80 | 88 (10.0) | 120 (50.0) |" in text
     assert "| SPH 3D slice (4 layers), 40 um | 1 | 20.0 / 10.0 | 20.0 / 40.0 |" in text
+    # the rungs over spacing: the stated rung with its rim asymmetry, the slice without rims
+    assert "| SPH 2D, 40 um | 40 | 2 | 10.0 | 30.0 | 40.0 | 20.0 | 40.0 | 1 / 2 | 20 |" in text
+    assert "| SPH 3D slice (4 layers), 40 um | 40 | 1 | 20.0 | 10.0 | 20.0 | 20.0 | - | 1 / 1 | 10 |" in text
     assert "| quantity | 90 deg | 30 deg |" in text and "| tumbling forward | 50 % (about y: no forward at 90 deg) | 70 % |" in text
     assert (tmp_path / "docs" / "validation_rhomboid.png").is_file()
     assert (tmp_path / "docs" / "validation_spacing.png").is_file()

@@ -89,6 +89,7 @@ def rhomboid_errors(report: dict, reference: dict) -> dict:
     summary = rung_summary(report, reference)
     rows = [r for r in report["rows"] if not r.get("error")]
     out = {"label": summary["label"], "rows": summary["rows"], "cpu_s_total": summary["cpu_s_total"],
+           "rim_asymmetry_percent": summary["rim_asymmetry_percent"],
            "mechanisms_right": summary["mechanisms_right"], "mechanisms_judged": summary["mechanisms_measured"]}
     for q, _ in QUANTITIES:
         out[f"{q}_mape"] = summary[f"{q.removesuffix('_um')}_mape_percent"]
@@ -183,10 +184,12 @@ def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tu
     lines += ["", f"![predicted against measured]({plot.name})", "",
               "### The errors over spacing and dimension", "",
               "Every rung given, the mean absolute errors over the rows it ran (a rung with fewer rows is "
-              "not compared on the same set), with the reference model's over the same rows.", "",
+              "not compared on the same set), with the reference model's over the same rows.  Rim asymmetry: "
+              "how far the two rims of a normal impact's crater differ (over their mean, averaged over those "
+              "rows), the scatter of one lip reading; '-' where the records predate the rims.", "",
               "| rung | spacing (um) | rows | depth MAPE % | reference % | lip MAPE % | reference % "
-              "| mechanisms right | CPU s, rows run |",
-              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+              "| rim asymmetry % | mechanisms right | CPU s, rows run |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     summaries = [((rep.get("settings", {}).get("spacing_um") or 0.0), src, rep, rhomboid_errors(rep, reference))
                  for src, rep in reports]
 
@@ -198,6 +201,7 @@ def _rhomboid_lines(reports: list[tuple[str, dict]], cases_csv, out: Path) -> tu
         lines.append(f"| {er['label']} | {fmt(rep['settings'].get('spacing_um'))} | {er['rows']} | "
                      f"{fmt(er['depth_um_mape'], 1)} | {fmt(er['depth_um_mape_reference'], 1)} | "
                      f"{fmt(er['lip_um_mape'], 1)} | {fmt(er['lip_um_mape_reference'], 1)} | "
+                     f"{fmt(er['rim_asymmetry_percent'], 1)} | "
                      f"{er['mechanisms_right']} / {er['mechanisms_judged']} | {fmt(er['cpu_s_total'])} |")
     spacing_plot = plot_errors_over_spacing([(er["label"], rep, er) for _, _, rep, er in summaries],
                                             out.with_name(out.stem + "_spacing.png"))
