@@ -139,17 +139,19 @@ def rim_lines(rows: list[dict], reference: dict) -> list[str]:
         return []
     lines = ["## The two rims", "",
              "The lip height is the higher of a crater's two rims.  At normal incidence with the "
-             "diagonal along the normal (theta 0) the two would stand equally high by symmetry, so their difference is the scatter of one lip reading at "
-             "this resolution: a lip error within it cannot be told from that scatter.", "",
-             "| point | alpha | lip meas. | front rim | rear rim | rim asymmetry % |", "| --- | --- | --- | --- | --- | --- |"]
+             "diagonal along the normal (theta 0) the two would stand equally high by symmetry, so their "
+             "difference is the scatter of one lip reading at this resolution: a lip error within it cannot "
+             "be told from that scatter.", "",
+             "| point | alpha | lip meas. | front rim | rear rim | rim asymmetry % |",
+             "| --- | --- | --- | --- | --- | --- |"]
     for r in rimmed:
         alpha = r.get("alpha_deg", reference.get(r["point"], {}).get("alpha_deg"))
         lines.append(f"| {r['point']} | {fmt(alpha)} | {fmt(r.get('measured_lip_um'))} | {fmt(r['lip_front_um'], 1)} "
                      f"| {fmt(r['lip_rear_um'], 1)} | {fmt(r.get('rim_asymmetry_percent'), 1)} |")
     asym = [r["rim_asymmetry_percent"] for r in rimmed if r.get("rim_asymmetry_percent") is not None]
     if asym:
-        lines += ["", f"Rim asymmetry of the symmetric impacts: {np.mean(asym):.1f} % on average over {len(asym)} rows "
-                  f"(largest {max(asym):.1f} %)."]
+        lines += ["", f"Rim asymmetry of the symmetric impacts: {np.mean(asym):.1f} % on average over "
+                  f"{len(asym)} rows (largest {max(asym):.1f} %)."]
     return lines + [""]
 
 

@@ -87,7 +87,8 @@ def main(args) -> int:
         wall = single_impact.run(run_dir, nprocs=nprocs, progress=not args.no_progress, max_time_s=spec.expected_duration_s())
         summary = _analyze_single(run_dir, wall)
     print(f"crater depth {summary['depth_um']:.1f} um, lip {summary['lip_um']:.1f} um (rims: front "
-          f"{summary['lip_front_um']:.1f}, rear {summary['lip_rear_um']:.1f} um), rebound {summary['rebound_speed_mps']:.2f} m/s, {summary['tumbling']} tumbling ({wall:.0f} s)")
+          f"{summary['lip_front_um']:.1f}, rear {summary['lip_rear_um']:.1f} um), "
+          f"rebound {summary['rebound_speed_mps']:.2f} m/s, {summary['tumbling']} tumbling ({wall:.0f} s)")
     return 0
 
 

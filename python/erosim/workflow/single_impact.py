@@ -349,8 +349,8 @@ def _section_profile(initial: np.ndarray, final: np.ndarray, dx: float, half: fl
 
 
 def _deepest_section(initial: np.ndarray, kept: np.ndarray, spec, surface: float) -> tuple[float, float, tuple]:
-    """Depth, lip height and the two rims' heights (-x, +x; m) of a full 3D run: the largest over the sections x-y through each
-    particle layer along z, each measured as the 2D rungs' profile is (the stylus of
+    """Depth, lip height and the two rims' heights (-x, +x; m) of a full 3D run: the largest over
+    the sections x-y through each particle layer along z, each measured as the 2D rungs' profile is (the stylus of
     erosim.analysis.surface.surface_profile), so that the rungs read a crater by the same rule;
     the trench need not be deepest in its middle."""
     dx = spec.spacing_m
