@@ -138,6 +138,7 @@ FIDELITY_REPORTS ?= docs/validation_rhomboid_rigid_plastic.json docs/validation_
   docs/validation_rhomboid_full3d_$(FULL3D_SPACING)um.json docs/validation_rhomboid_2d_$(FIDELITY_SPACING)um.json \
   docs/validation_rhomboid_slice3d_$(FIDELITY_SPACING)um.json docs/validation_rhomboid_full3d_60um.json \
   docs/validation_rhomboid_2d_40um.json \
+  docs/validation_rhomboid_2d_60um_as.json \
   docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_20um_as.json \
   docs/validation_rhomboid_2d_10um_as.json docs/validation_rhomboid_2d_10um_as_graded.json \
   docs/validation_rhomboid_2d_40um_exact.json docs/validation_rhomboid_2d_20um_exact.json
@@ -149,6 +150,7 @@ fidelity-table: install
 # the stated rung, the goals' one
 VALIDATION_RECORDS ?= docs/validation_rhomboid_2d_20um_exact.json docs/validation_rhomboid_rigid_plastic.json \
   docs/validation_rhomboid_2d_120um.json docs/validation_rhomboid_2d_60um.json docs/validation_rhomboid_2d_40um.json \
+  docs/validation_rhomboid_2d_60um_as.json \
   docs/validation_rhomboid_2d_40um_as.json docs/validation_rhomboid_2d_40um_exact.json \
   docs/validation_rhomboid_2d_20um_as.json docs/validation_rhomboid_2d_10um_as.json \
   docs/validation_rhomboid_2d_10um_as_graded.json \
