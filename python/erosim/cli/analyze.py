@@ -1,7 +1,9 @@
 """``erosim analyze DIR``: (re)run the analysis stage on a finished run directory; with
 ``--snapshots FIELD[,T1,T2...]`` (times in microseconds) PNG snapshots of the target coloured by
 the field, with ``--animate`` an animated GIF of every dump frame, with ``--rate-field`` the plastic
-strain rate statistics of a single impact and the factor each rate law draws from them."""
+strain rate statistics of a single impact and the factor each rate law draws from them; with
+``--last-frame`` a single impact that stopped early, as it stood at its last complete dump
+(erosim.workflow.last_frame: RUN/last_frame/)."""
 
 from __future__ import annotations
 
@@ -25,6 +27,10 @@ def add_parser(sub):
     p.add_argument("--fps", type=int, default=5, help="frames per second of the GIF (1-60)")
     p.add_argument("--pictures-only", action="store_true",
                    help="skip the crater measurements: only draw, or only the rate field")
+    p.add_argument("--last-frame", action="store_true",
+                   help="a single impact that stopped before its end (a fault, a guard, a kill): measure it at its "
+                        "last complete target.<step>.dump into RUN/last_frame/ (summary.json there says the step, "
+                        "the time and why the run stopped); the run directory is left as it is")
     p.add_argument("--rate-field", action="store_true",
                    help="plastic strain rate percentiles over the dump series, weighted by the strain accrued, "
                         "and the mean flow-stress factor of each rate law of the material (rate_field.json)")
@@ -62,11 +68,23 @@ def main(args) -> int:
     if args.rate_field and kind not in ("rhomboid_2d", isolated.KIND):
         raise ValueError(f"{run_dir}: --rate-field is for single impacts (rhomboid_2d, {isolated.KIND}), "
                          f"not {kind!r}")
-    if not args.pictures_only:
+    if args.last_frame and (args.pictures_only or kind not in ("rhomboid_2d", isolated.KIND)):
+        raise ValueError(f"{run_dir}: --last-frame measures a single impact (rhomboid_2d, {isolated.KIND}), "
+                         f"not {'pictures only' if args.pictures_only else repr(kind)}")
+    if args.last_frame:
+        from ..workflow.last_frame import analyze_last_frame
+
+        summary = analyze_last_frame(run_dir)
+        print(json.dumps(summary, indent=2, sort_keys=True))
+        lf = summary["last_frame"]
+        print(f"measured at step {lf['frame_step']} ({lf['frame_time_us']:.4g} us, {lf['source_dump']}) in "
+              f"{run_dir / 'last_frame'}" + (f"; the run stopped: {lf['stop_reason']}" if lf["stop_reason"] else ""))
+    elif not args.pictures_only:
         if kind in ("rhomboid_2d", isolated.KIND):
             for needed in ("target_initial.dump", "target_final.dump", "erodent.txt"):
                 if not (run_dir / needed).is_file():
-                    raise FileNotFoundError(f"{run_dir}: {needed} is missing; did the run finish? (see lammps.out)")
+                    raise FileNotFoundError(f"{run_dir}: {needed} is missing; did the run finish? (see lammps.out; "
+                                            "--last-frame measures a stopped run at its last dump)")
             analyze = single_impact.analyze if kind == "rhomboid_2d" else isolated.analyze
             print(json.dumps(analyze(run_dir), indent=2, sort_keys=True))
         elif kind == overlapping.KIND:

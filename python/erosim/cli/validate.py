@@ -359,7 +359,8 @@ def main(args) -> int:
     # the rows this command ran and that failed (a row carried over from --resume is not its failure)
     failed = [r for r in report["rows"] if r.get("error") and r.get("point") in rows_run]
     for r in failed:
-        print(f"erosim validate: point {r['point']} failed ({r['error']}); see {r['run_dir']}", file=sys.stderr)
+        print(f"erosim validate: point {r['point']} failed ({r['error']}); see {r['run_dir']} (`erosim analyze "
+              f"{r['run_dir']} --last-frame` measures it as it stood at its last dump)", file=sys.stderr)
     return 1 if failed else 0
 
 

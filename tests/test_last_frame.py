@@ -1,0 +1,137 @@
+"""erosim analyze RUN --last-frame: a single impact stopped early, measured at its last dump.
+
+Row 1 (the square, corner first, 29 m/s) at 80 um on a 6 x 2 mm target, dumped every 100
+steps: once to its end, once with an energy guard so tight (0.01 %) that it stops the run at
+step 750, while the erodent is still pressing into the target."""
+
+import json
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from erosim.analysis.erodents import COL
+from erosim.cli import main as cli
+from erosim.spec.rhomboid import impact_for_case
+from erosim.workflow import single_impact
+from erosim.workflow.last_frame import LAST_FRAME_DIR, analyze_last_frame, final_dump_columns
+
+DX = 80e-6
+
+
+def _run(base, name, **extra):
+    spec = impact_for_case(1, spacing_m=DX, target_width_m=6e-3, target_depth_m=2e-3, dump_every=100, **extra)
+    run_dir = base / name
+    run_dir.mkdir()
+    single_impact.prepare(spec, run_dir)
+    try:
+        single_impact.run(run_dir, nprocs=1, progress=False)
+        error = None
+    except RuntimeError as exc:
+        error = str(exc)
+    return run_dir, error
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("last_frame")
+    finished, error = _run(base, "finished")
+    assert error is None
+    stopped, error = _run(base, "stopped", energy_tolerance=1e-4)
+    return {"finished": finished, "stopped": stopped, "error": error}
+
+
+def test_a_run_stopped_by_its_guard_is_measured_at_its_last_dump(runs, tmp_path):
+    run_dir = tmp_path / "stopped"
+    shutil.copytree(runs["stopped"], run_dir)
+    stop_step = int(re.search(r"at step (\d+)", runs["error"]).group(1))
+    assert not (run_dir / "target_final.dump").exists()
+    s = analyze_last_frame(run_dir)
+    lf = s["last_frame"]
+    # the latest dump before the stop, and why the run stopped, as LAMMPS said it
+    assert lf["frame_step"] == 100 * (stop_step // 100) and lf["source_dump"] == f"target.{lf['frame_step']}.dump"
+    assert lf["stop_reason"].startswith("ERROR: fix sph/solid/energy_guard") and not lf["run_finished"]
+    # still pressing in: slowed, not yet rebounded
+    assert lf["erodent_in_contact"] and 0.0 < lf["erodent_speed_mps"] < 29.0
+    assert s["rebound_speed_mps"] is None and s["rebound_angle_deg"] is None
+    # the trajectory is cut at the frame: the tip has gone down as far as the crater floor, to a
+    # spacing (the full trajectory's lowest point would not be)
+    traj = np.loadtxt(run_dir / LAST_FRAME_DIR / "erodent.txt")
+    assert traj[-1, COL["step"]] == lf["frame_step"]
+    first = np.argmax(traj[:, COL["contacts"]] > 0)
+    pressed = 1e6 * (traj[first, COL["y"]] - traj[-1, COL["y"]])
+    assert s["depth_um"] > 0.0 and abs(s["depth_um"] - pressed) < 1e6 * DX
+    # the run directory is left as it was: nothing there says it finished
+    assert not (run_dir / "summary.json").exists()
+    assert json.loads((run_dir / LAST_FRAME_DIR / "summary.json").read_text())["last_frame"] == lf
+
+
+def test_the_frame_is_rewritten_in_the_final_dumps_columns(runs, tmp_path):
+    """The periodic dump has more columns (epdot, seq) than target_final.dump; the staged frame
+    has the final dump's, with the periodic one's values."""
+    run_dir = tmp_path / "stopped"
+    shutil.copytree(runs["stopped"], run_dir)
+    s = analyze_last_frame(run_dir)
+    columns = final_dump_columns(run_dir / "in.lammps")
+    staged = (run_dir / LAST_FRAME_DIR / "target_final.dump").read_text().splitlines()
+    source = (run_dir / s["last_frame"]["source_dump"]).read_text().splitlines()
+    assert staged[8] == "ITEM: ATOMS " + " ".join(columns) and staged[:8] == source[:8]
+    names = source[8].split()[2:]
+    a = np.loadtxt(staged[9:])
+    b = np.loadtxt(source[9:])
+    for k, name in enumerate(columns):
+        np.testing.assert_array_equal(a[:, k], b[:, names.index(name)])
+
+
+def test_a_torn_last_dump_is_passed_over(runs, tmp_path):
+    run_dir = tmp_path / "stopped"
+    shutil.copytree(runs["stopped"], run_dir)
+    newest = max(run_dir.glob("target.*.dump"), key=lambda p: int(p.name.split(".")[1]))
+    text = newest.read_text()
+    newest.write_text(text[: len(text) // 2])             # killed while writing it
+    s = analyze_last_frame(run_dir)
+    assert s["last_frame"]["frame_step"] == int(newest.name.split(".")[1]) - 100
+
+
+def test_a_finished_run_at_its_last_dump_reads_its_end_to_a_spacing(runs, tmp_path):
+    """The last dump of the finished run falls in the erodent's last contact, 60 steps before the
+    end: the crater there is its final one to a spacing (what remains is the elastic spring-back
+    under the lifting tip)."""
+    run_dir = tmp_path / "finished"
+    shutil.copytree(runs["finished"], run_dir)
+    final = single_impact.analyze(run_dir)
+    s = analyze_last_frame(run_dir)
+    assert s["last_frame"]["run_finished"] and s["last_frame"]["stop_reason"] is None
+    assert abs(s["depth_um"] - final["depth_um"]) < 1e6 * DX
+    assert abs(s["lip_um"] - final["lip_um"]) < 1e6 * DX
+    assert json.loads((run_dir / "summary.json").read_text())["depth_um"] == final["depth_um"]   # untouched
+
+
+def test_the_command_measures_the_last_frame_and_says_why_the_run_stopped(runs, tmp_path, capsys):
+    run_dir = tmp_path / "stopped"
+    shutil.copytree(runs["stopped"], run_dir)
+    assert cli(["analyze", str(run_dir)]) != 0
+    assert "--last-frame measures a stopped run" in capsys.readouterr().err
+    assert cli(["analyze", str(run_dir), "--last-frame"]) == 0
+    out = capsys.readouterr().out
+    assert "measured at step" in out and "the run stopped: ERROR: fix sph/solid/energy_guard" in out
+    assert cli(["analyze", str(run_dir), "--last-frame"]) == 0     # again: the staged directory is made anew
+
+
+def test_what_last_frame_cannot_measure_is_refused_by_name(runs, tmp_path):
+    run_dir = tmp_path / "stopped"
+    shutil.copytree(runs["stopped"], run_dir)
+    (run_dir / LAST_FRAME_DIR).mkdir()
+    (run_dir / LAST_FRAME_DIR / "notes.txt").write_text("mine")
+    with pytest.raises(FileExistsError, match="was not made by --last-frame"):
+        analyze_last_frame(run_dir)
+    shutil.rmtree(run_dir / LAST_FRAME_DIR)
+    for p in run_dir.glob("target.*.dump"):
+        p.unlink()
+    with pytest.raises(FileNotFoundError, match=r"no complete target.<step>.dump"):
+        analyze_last_frame(run_dir)
+    scene = json.loads((run_dir / "scene.json").read_text())
+    (run_dir / "scene.json").write_text(json.dumps({**scene, "kind": "sequence_2d"}))
+    with pytest.raises(ValueError, match="measures single impacts"):
+        analyze_last_frame(run_dir)
