@@ -53,7 +53,7 @@ def test_a_run_stopped_by_its_guard_is_measured_at_its_last_dump(runs, tmp_path)
     assert lf["frame_step"] == 100 * (stop_step // 100) and lf["source_dump"] == f"target.{lf['frame_step']}.dump"
     assert lf["stop_reason"].startswith("ERROR: fix sph/solid/energy_guard") and not lf["run_finished"]
     # still pressing in: slowed, not yet rebounded
-    assert lf["erodent_in_contact"] and 0.0 < lf["erodent_speed_mps"] < 29.0
+    assert lf["erodent_has_struck"] and lf["erodent_in_contact"] and 0.0 < lf["erodent_speed_mps"] < 29.0
     assert s["rebound_speed_mps"] is None and s["rebound_angle_deg"] is None
     # the trajectory is cut at the frame: the tip has gone down as far as the crater floor, to a
     # spacing (the full trajectory's lowest point would not be)
@@ -135,3 +135,34 @@ def test_what_last_frame_cannot_measure_is_refused_by_name(runs, tmp_path):
     (run_dir / "scene.json").write_text(json.dumps({**scene, "kind": "sequence_2d"}))
     with pytest.raises(ValueError, match="measures single impacts"):
         analyze_last_frame(run_dir)
+
+
+def test_an_isolated_3d_impact_at_its_last_dump(tmp_path):
+    """A 100 um alumina sphere at 117 m/s, 15 um: finished, its last frame reads its end to a
+    spacing and its rebound to 1 %; stopped by a 0.01 % guard before it has struck, the frame
+    has no crater and no rebound (the erodent still flies at its launch speed)."""
+    from erosim.samples.sample_file import spheres
+    from erosim.spec.isolated import IsolatedImpact, Piece
+    from erosim.workflow import isolated
+
+    rec = spheres(1, 0, 100.0, 3800.0, subdivisions=1)[0]
+    out = {}
+    for name, extra in (("finished", {}), ("early", {"energy_tolerance": 1e-4})):
+        spec = IsolatedImpact(pieces=[Piece(**p) for p in rec["pieces"]], speed_mps=117.0, alpha_deg=90.0,
+                              spacing_m=15e-6, max_time_s=2e-6, dump_every=20, **extra)
+        run_dir = tmp_path / name
+        run_dir.mkdir()
+        isolated.prepare(spec, run_dir)
+        try:
+            isolated.run(run_dir, nprocs=1, progress=False)
+        except RuntimeError:
+            assert name == "early"
+        out[name] = (isolated.analyze(run_dir) if name == "finished" else None, analyze_last_frame(run_dir))
+    final, last = out["finished"]
+    assert last["last_frame"]["erodent_has_struck"] and not last["last_frame"]["erodent_in_contact"]
+    assert abs(last["depth_um"] - final["depth_um"]) < 15.0
+    assert last["rebound_speed_mps"] == pytest.approx(final["rebound_speed_mps"], rel=0.01)
+    _, early = out["early"]
+    assert not early["last_frame"]["erodent_has_struck"] and early["last_frame"]["stop_reason"].startswith("ERROR")
+    assert early["rebound_speed_mps"] is None and early["depth_um"] == 0.0
+    assert early["last_frame"]["erodent_speed_mps"] == pytest.approx(117.0, rel=1e-9)

@@ -6,8 +6,9 @@ columns of ``target_final.dump`` (as the run's own ``in.lammps`` names them), th
 trajectory and the energy history cut at its step, and the run's scene, inputs and logs; then
 measures it as a finished run is measured.  The summary there carries ``last_frame``: the step,
 the time, the dump it came from, why the run stopped (the first ERROR line of its output) and
-whether the erodent was still in contact (then it has not rebounded: the rebound speed and angle
-are None, its speed at the frame is ``erodent_speed_mps``).
+whether the erodent had struck and was still in contact (before it strikes and while in contact
+it has not rebounded: the rebound speed and angle are None, its speed at the frame is
+``erodent_speed_mps``).
 The run directory itself is left as it is: no ``summary.json`` appears in it, so a run that
 stopped is never taken for a finished one (``erosim run --resume`` relies on that)."""
 
@@ -75,7 +76,7 @@ def _write_frame(path: Path, source: Path, columns: list[str]) -> None:
 
 
 def _write_trajectory(path: Path, run_dir: Path, step: int) -> np.ndarray:
-    """The erodent rows up to ``step`` over every part of the run; returns the rows at ``step``."""
+    """The erodent rows up to ``step`` over every part of the run, which it returns."""
     rows = read_trajectories(trajectory_files(run_dir))
     step_col = TRAJECTORY_COLUMNS.index("step")
     kept = [r[r[:, step_col] <= step] for r in rows.values()]
@@ -85,7 +86,7 @@ def _write_trajectory(path: Path, run_dir: Path, step: int) -> np.ndarray:
         raise ValueError(f"{run_dir}: no erodent trajectory row at or before step {step}")
     head = "# erosim erodent trajectory (cut at the last frame): " + " ".join(TRAJECTORY_COLUMNS)
     write_text_atomic(path, head + "\n" + "\n".join(" ".join(f"{v:.17g}" for v in row) for row in table) + "\n")
-    return table[table[:, step_col] == table[-1, step_col]]
+    return table
 
 
 def _write_energy(path: Path, run_dir: Path, step: int) -> bool:
@@ -120,14 +121,17 @@ def stage(run_dir: Path) -> Path:
             shutil.copy2(p, out / p.name)
     (out / "target_initial.dump").symlink_to(Path("..") / "target_initial.dump")
     _write_frame(out / "target_final.dump", source, columns)
-    at_frame = _write_trajectory(out / "erodent.txt", run_dir, step)
+    rows = _write_trajectory(out / "erodent.txt", run_dir, step)
     _write_energy(out / "energy.txt", run_dir, step)
-    col = {name: TRAJECTORY_COLUMNS.index(name) for name in ("time", "vx", "vy", "vz", "contacts")}
+    col = {name: TRAJECTORY_COLUMNS.index(name) for name in ("step", "time", "vx", "vy", "vz", "contacts")}
+    at_frame = rows[rows[:, col["step"]] == rows[-1, col["step"]]]
     speeds = np.sqrt(at_frame[:, col["vx"]] ** 2 + at_frame[:, col["vy"]] ** 2 + at_frame[:, col["vz"]] ** 2)
     write_json_atomic(out / RECORD, {
         "frame_step": step, "frame_time_us": 1e6 * float(at_frame[0, col["time"]]), "source_dump": source.name,
         "stop_reason": stop_reason(run_dir), "run_finished": (run_dir / "target_final.dump").is_file(),
-        # an erodent still in contact has not rebounded: its velocity there is no rebound
+        # an erodent that has not struck yet, or is still in contact, has not rebounded: its
+        # velocity at the frame is no rebound
+        "erodent_has_struck": bool(np.any(rows[:, col["contacts"]] > 0)),
         "erodent_in_contact": bool(np.any(at_frame[:, col["contacts"]] > 0)),
         "erodent_speed_mps": float(speeds.max())})
     return out
@@ -150,7 +154,7 @@ def analyze_last_frame(run_dir: Path) -> dict:
     rest = summary.get("at_rest_time_us")
     if rest is not None and rest > record["frame_time_us"]:
         summary.update(erodent_at_rest=False, at_rest_time_us=None)
-    if record["erodent_in_contact"]:
+    if record["erodent_in_contact"] or not record["erodent_has_struck"]:
         summary.update(rebound_speed_mps=None, rebound_angle_deg=None)
     summary["last_frame"] = record
     write_json_atomic(out / "summary.json", summary)
