@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .convergence import richardson
-from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, mape, model_setting, percent_error,
-                                reference_predictions, rim_asymmetry_percent)
+from .validation_report import (MODEL_SETTINGS, QUANTITIES, fmt, is_mirror_symmetric, mape, model_setting,
+                                percent_error, reference_predictions, rim_asymmetry_percent)
 
 SENSE_OF_MECHANISM = {"pile-up": "forward", "chip separation": "backward"}
 
@@ -46,7 +46,7 @@ def rung_label(settings: dict) -> str:
 
 def expected_tumbling(case: dict, mechanism: str | None) -> str | None:
     """The sense the measured mechanism implies (module docstring), None where it says nothing."""
-    if case.get("alpha_deg") == 90.0 and case.get("theta_deg") == 0.0:
+    if is_mirror_symmetric(case):
         return "none"
     return SENSE_OF_MECHANISM.get(mechanism or "")
 

@@ -173,7 +173,7 @@ def crater_metrics_2d(centres: np.ndarray, profile: np.ndarray, surface: float, 
     # crater's edges; with no crater, every raised stretch
     has_crater = below[i_min] > tolerance
     reach = max(3, hi - lo + 1)
-    pile, lip, k = 0.0, 0.0, 0
+    pile, k = 0.0, 0
     rims = [0.0, 0.0]  # the highest raised point left (-x) and right (+x) of the deepest one
     while k < len(up):
         if up[k]:
@@ -182,7 +182,6 @@ def crater_metrics_2d(centres: np.ndarray, profile: np.ndarray, surface: float, 
             if near:
                 pile += float(above[a:b + 1].sum() * cell)
                 top = a + int(np.argmax(above[a:b + 1]))
-                lip = max(lip, float(above[top]))
                 side = 0 if top < i_min else 1
                 rims[side] = max(rims[side], float(above[top]))
             k = b + 1
@@ -193,7 +192,7 @@ def crater_metrics_2d(centres: np.ndarray, profile: np.ndarray, surface: float, 
         crater = np.zeros(0)
     return {
         "depth": float(max(below[i_min], 0.0)),
-        "lip_height": lip,
+        "lip_height": max(rims),
         "lip_left_height": rims[0],
         "lip_right_height": rims[1],
         "crater_area": float(crater.sum() * cell),

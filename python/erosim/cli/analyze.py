@@ -68,17 +68,16 @@ def main(args) -> int:
     if args.rate_field and kind not in ("rhomboid_2d", isolated.KIND):
         raise ValueError(f"{run_dir}: --rate-field is for single impacts (rhomboid_2d, {isolated.KIND}), "
                          f"not {kind!r}")
-    if args.last_frame and (args.pictures_only or kind not in ("rhomboid_2d", isolated.KIND)):
-        raise ValueError(f"{run_dir}: --last-frame measures a single impact (rhomboid_2d, {isolated.KIND}), "
-                         f"not {'pictures only' if args.pictures_only else repr(kind)}")
+    if args.last_frame and args.pictures_only:
+        raise ValueError(f"{run_dir}: --last-frame measures a crater; --pictures-only measures none")
     if args.last_frame:
-        from ..workflow.last_frame import analyze_last_frame
+        from ..workflow.last_frame import LAST_FRAME_DIR, analyze_last_frame
 
-        summary = analyze_last_frame(run_dir)
+        summary = analyze_last_frame(run_dir)      # refuses, by name, a kind it cannot measure
         print(json.dumps(summary, indent=2, sort_keys=True))
         lf = summary["last_frame"]
         print(f"measured at step {lf['frame_step']} ({lf['frame_time_us']:.4g} us, {lf['source_dump']}) in "
-              f"{run_dir / 'last_frame'}" + (f"; the run stopped: {lf['stop_reason']}" if lf["stop_reason"] else ""))
+              f"{run_dir / LAST_FRAME_DIR}" + (f"; the run stopped: {lf['stop_reason']}" if lf["stop_reason"] else ""))
     elif not args.pictures_only:
         if kind in ("rhomboid_2d", isolated.KIND):
             for needed in ("target_initial.dump", "target_final.dump", "erodent.txt"):

@@ -366,8 +366,8 @@ def main(args) -> int:
 
 # what a row of the report carries; a failed row has each of them None
 ROW_KEYS = ("depth_um", "lip_um", "lip_front_um", "lip_rear_um", "crater_area_um2", "crater_volume_mm3",
-            "rebound_speed_mps", "rebound_angle_deg", "tumbling", "primary_spin_change_rad_per_s", "rotation_during_impact_deg", "rebound_tumbling",
-            "mechanism", "removed_particles", "removed_mass_mg", "cutting_fraction", "cpu_s", "wall_s", "particles")
+            "rebound_speed_mps", "rebound_angle_deg", "tumbling", "primary_spin_change_rad_per_s",
+            "rotation_during_impact_deg", "rebound_tumbling", "mechanism", "removed_particles", "removed_mass_mg", "cutting_fraction", "cpu_s", "wall_s", "particles")
 
 
 # settings that must agree for a row of an earlier report to be kept (versions may differ: the

@@ -67,7 +67,8 @@ def stop_reason(run_dir: Path) -> str | None:
 def _write_frame(path: Path, source: Path, columns: list[str]) -> None:
     """``source``'s frame in ``columns`` (its header kept), ids and types as integers."""
     frame = read_frame(source, columns)
-    header = source.read_text(errors="replace").split("\n", 8)[:8]      # TIMESTEP ... BOX BOUNDS
+    with open(source, errors="replace") as fh:                         # TIMESTEP ... BOX BOUNDS
+        header = [fh.readline().rstrip("\n") for _ in range(8)]
     data = np.column_stack([frame.columns[c] for c in columns])
     fmt = ["%d" if c in ("id", "type") else "%.17g" for c in columns]
     lines = [*header, "ITEM: ATOMS " + " ".join(columns)]
@@ -89,17 +90,16 @@ def _write_trajectory(path: Path, run_dir: Path, step: int) -> np.ndarray:
     return table
 
 
-def _write_energy(path: Path, run_dir: Path, step: int) -> bool:
-    """energy.txt up to ``step`` (the parts of a resumed run joined); False if the run has none."""
+def _write_energy(path: Path, run_dir: Path, step: int) -> None:
+    """energy.txt up to ``step`` (the parts of a resumed run joined); nothing if the run has none."""
     cols = energy_columns(run_dir)
     if not cols or "TimeStep" not in cols:
-        return False
+        return
     keep = cols["TimeStep"] <= step
     names = list(cols)
     rows = np.column_stack([cols[n][keep] for n in names])
     text = "# Time-averaged data for fix energy (cut at the last frame)\n# " + " ".join(names) + "\n"
     write_text_atomic(path, text + "\n".join(" ".join(f"{v:.17g}" for v in row) for row in rows) + "\n")
-    return True
 
 
 def stage(run_dir: Path) -> Path:
