@@ -7,6 +7,7 @@ step 750, while the erodent is still pressing into the target."""
 import json
 import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -166,3 +167,72 @@ def test_an_isolated_3d_impact_at_its_last_dump(tmp_path):
     assert not early["last_frame"]["erodent_has_struck"] and early["last_frame"]["stop_reason"].startswith("ERROR")
     assert early["rebound_speed_mps"] is None and early["depth_um"] == 0.0
     assert early["last_frame"]["erodent_speed_mps"] == pytest.approx(117.0, rel=1e-9)
+
+
+def test_partial_figures_are_the_last_frames_or_none_where_there_is_nothing_to_measure(runs, tmp_path):
+    from erosim.workflow.last_frame import partial_figures
+
+    run_dir = tmp_path / "stopped"
+    shutil.copytree(runs["stopped"], run_dir)
+    figures = partial_figures(run_dir)
+    s = json.loads((run_dir / LAST_FRAME_DIR / "summary.json").read_text())
+    assert figures["depth_um"] == s["depth_um"] > 0
+    assert figures["lip_um"] == (s["lip_um"] or None)      # as in a finished row: no pile-up yet, no lip
+    assert figures["frame_step"] == s["last_frame"]["frame_step"] and figures["erodent_in_contact"]
+    assert figures["stop_reason"].startswith("ERROR: fix sph/solid/energy_guard")
+    # a finished run (its failure is its analysis's) and no run at all: nothing to measure this way
+    assert partial_figures(runs["finished"]) is None and partial_figures(None) is None
+    assert partial_figures(tmp_path / "never-made") is None
+    for p in run_dir.glob("target.*.dump"):
+        p.unlink()
+    assert "no complete target.<step>.dump" in partial_figures(run_dir)["error"]
+
+
+STOPPED_RUN = {}                          # the stopped run a stand-in row copies (set before the pool forks)
+
+
+def _run_or_stop(run_dir, case, *args):
+    """Stands in for validate's run: point 1 gives a row, point 2 stops as the guard stopped
+    the fixture's run (its files copied into the row's directory)."""
+    if int(case["point"]) == 2:
+        shutil.copytree(STOPPED_RUN["dir"], run_dir, dirs_exist_ok=True)
+        raise RuntimeError(f"LAMMPS failed in {run_dir}: {STOPPED_RUN['error']}")
+    return {"point": 1, "depth_um": 120.0, "lip_um": 40.0, "crater_area_um2": 1.0, "crater_volume_mm3": 1.0,
+            "rebound_speed_mps": 1.0, "rebound_angle_deg": 90.0, "tumbling": "none", "mechanism": "pile-up",
+            "removed_particles": 0, "cpu_s": 1.0, "wall_s": 1.0, "particles": 10, "run_dir": run_dir}
+
+
+def test_validate_measures_a_stopped_row_at_its_last_frame_outside_the_means(runs, tmp_path, monkeypatch, capsys):
+    """Row 2 stops on the guard: it stays failed, with every quantity None and out of the MAPE
+    (row 1's alone), and carries its last frame's figures with their errors against row 2's
+    measured 212 um; the Markdown report lists it apart.  --reanalyze measures it again."""
+    import erosim.cli.validate as validate
+    from erosim.analysis.validation_report import markdown
+
+    STOPPED_RUN.update(dir=str(runs["stopped"]), error=runs["error"])
+    monkeypatch.setattr(validate, "_run_case", _run_or_stop)
+    cases = tmp_path / "cases.csv"
+    cases.write_text("point,angularity_deg,v_mps,theta_deg,alpha_deg,depth_um,lip_um,mechanism\n"
+                     "1,45,29,0,90,114,47,pile-up\n2,45,46,0,90,212,83,pile-up\n")
+    out = tmp_path / "report.json"
+    argv = ["validate", "rhomboid", str(cases), "--spacing-um", "80", "--out", str(tmp_path / "runs"), "--workers", "1"]
+    assert cli([*argv, "-o", str(out)]) == 1
+    rep = json.loads(out.read_text())
+    ok, stopped = rep["rows"]
+    assert stopped["error"].startswith("LAMMPS failed") and stopped["depth_um"] is None
+    lf = stopped["last_frame"]
+    measured = json.loads((Path(stopped["run_dir"]) / LAST_FRAME_DIR / "summary.json").read_text())
+    assert lf["depth_um"] == measured["depth_um"] > 0
+    assert lf["error_percent_depth_um"] == pytest.approx(100 * (lf["depth_um"] / 212 - 1))
+    assert rep["mape_percent"]["depth_um"] == pytest.approx(100 * (120 / 114 - 1))
+    assert rep["stopped_rows_measured"] == [2]
+    assert "at its last dump" in capsys.readouterr().out
+    md = markdown(rep, cases, tmp_path / "report.md").read_text()
+    section = md.split("## Rows stopped before their end")[1]
+    assert "| 2 |" in section and "fix sph/solid/energy_guard" in section and "in contact" in section
+    # analysed again from the earlier report: the stopped row's frame is measured anew
+    shutil.rmtree(Path(stopped["run_dir"]) / LAST_FRAME_DIR)
+    again = tmp_path / "again.json"
+    assert cli([*argv, "-o", str(again), "--resume", str(out), "--points", "none", "--reanalyze"]) == 0
+    rep2 = json.loads(again.read_text())
+    assert rep2["rows"][1]["last_frame"]["depth_um"] == lf["depth_um"] and rep2["stopped_rows_measured"] == [2]

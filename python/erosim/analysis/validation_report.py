@@ -155,6 +155,37 @@ def rim_lines(rows: list[dict], reference: dict) -> list[str]:
     return lines + [""]
 
 
+def stop_cause(reason: str | None) -> str:
+    """The stop reason shortened for a table cell: the guard's name and what it saw."""
+    if not reason:
+        return "killed or timed out (no ERROR line)"
+    text = reason.removeprefix("ERROR:").strip()
+    return text.split(", although")[0].split(" (src/")[0].replace("|", "/")
+
+
+def stopped_lines(rows: list[dict]) -> list[str]:
+    """The rows a guard, a fault or a kill stopped part way, as they stood at their last dump
+    (erosim validate's ``last_frame``); none where every row finished."""
+    stopped = [r for r in rows if r.get("last_frame") and "error" not in r["last_frame"]]
+    if not stopped:
+        return []
+    lines = ["## Rows stopped before their end", "",
+             "These runs stopped part way.  Each is measured as it stood at its last complete dump "
+             "(`erosim analyze RUN --last-frame`).  A crater measured while the erodent is still in "
+             "contact may have been still growing.  These figures are not in the means above.", "",
+             "| point | stopped at (us) | why | erodent | depth meas. | depth then | err % | lip meas. | lip then "
+             "| err % | mechanism then |", "| " + " | ".join(["---"] * 11) + " |"]
+    for r in stopped:
+        lf = r["last_frame"]
+        erodent = ("in contact" if lf.get("erodent_in_contact") else "free") + f", {fmt(lf.get('erodent_speed_mps'), 1)} m/s"
+        lines.append(f"| {r['point']} | {fmt(lf.get('frame_time_us'), 1)} | {stop_cause(lf.get('stop_reason'))} "
+                     f"| {erodent} | {fmt(r.get('measured_depth_um'))} | {fmt(lf.get('depth_um'), 1)} "
+                     f"| {fmt(lf.get('error_percent_depth_um'), 1)} | {fmt(r.get('measured_lip_um'))} "
+                     f"| {fmt(lf.get('lip_um'), 1)} | {fmt(lf.get('error_percent_lip_um'), 1)} "
+                     f"| {lf.get('mechanism') or '-'} |")
+    return lines + [""]
+
+
 def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | None = None) -> Path:
     """Write the Markdown report (and its plot) to ``out``; returns its path."""
     out = Path(out)
@@ -202,6 +233,7 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
                   r.get("erodent_at_rest") for r in rows), "",
               f"![predicted against measured]({plot.name})", ""]
     lines += rim_lines(rows, reference)
+    lines += stopped_lines(rows)
     if report.get("notes"):
         lines += ["## Notes", "", *report["notes"], ""]
     out.write_text("\n".join(lines))

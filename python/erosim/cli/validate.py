@@ -299,6 +299,10 @@ def main(args) -> int:
         settings["resumed_from"] = str(args.resume)
     rows_run: dict[int, dict] = {}
     to_run = {int(c["point"]) for c in todo}
+    if getattr(args, "reanalyze", False):
+        # the earlier report's stopped rows that do not run again: measured anew at their last frame
+        unfinished = {point: (with_last_frame(row) if point not in to_run and stopped(row) else row)
+                      for point, row in unfinished.items()}
 
     def assemble(pending: str) -> dict:
         """The report of the rows run so far and the kept ones; `pending` names a row still to run."""
@@ -347,7 +351,7 @@ def main(args) -> int:
                 try:
                     rows_run[point] = fut.result()
                 except Exception as exc:      # one failed row must not lose the others: record it
-                    rows_run[point] = failed_row(case, dirs[point], exc)
+                    rows_run[point] = with_last_frame(failed_row(case, dirs[point], exc))
                 # the report so far after every row: a killed validation keeps its finished rows
                 # (erosim validate ... --resume REPORT runs the rest)
                 write_json_atomic(args.output, assemble("not run: still running when this report was written"))
@@ -456,19 +460,42 @@ def failed_row(case: dict, run_dir: Path, exc: Exception) -> dict:
             "run_dir": None if run_dir is None else str(run_dir)}
 
 
+def stopped(row: dict) -> bool:
+    """A failed row whose run was started and stopped (not one still running or never run)."""
+    return bool(row.get("error") and row.get("run_dir") and not str(row["error"]).startswith("not run"))
+
+
+def with_last_frame(row: dict) -> dict:
+    """A failed row with its run measured as it stood at its last dump (``last_frame``,
+    erosim.workflow.last_frame.partial_figures) where it stopped part way; the row's own
+    quantities stay None, so a run cut short never enters the means."""
+    from ..workflow.last_frame import partial_figures
+
+    figures = partial_figures(row.get("run_dir"))
+    if figures is None:
+        return {k: v for k, v in row.items() if k != "last_frame"}
+    return {**row, "last_frame": figures}
+
+
 def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
-    """Per-row errors against the measured columns, MAPE per quantity, mechanisms right."""
+    """Per-row errors against the measured columns, MAPE per quantity, mechanisms right; a
+    stopped row's last-frame figures get their errors too (outside the means)."""
     for case, row in zip(cases, rows):
         for m in ("depth_um", "lip_um"):
             meas, pred = case["measured_" + m], row[m]
             row["measured_" + m] = meas
             row["error_percent_" + m] = percent_error(pred, meas)
+            if row.get("last_frame") and "error" not in row["last_frame"]:
+                row["last_frame"]["error_percent_" + m] = percent_error(row["last_frame"].get(m), meas)
         row["measured_mechanism"] = case["measured_mechanism"]
         row["rim_asymmetry_percent"] = rim_asymmetry_percent(row, case)
     errors = {m: mape([r["error_percent_" + m] for r in rows]) for m in ("depth_um", "lip_um")}
     mech = [r for r in rows if r["measured_mechanism"] and not r.get("error")]
     asymmetry = [r["rim_asymmetry_percent"] for r in rows if r["rim_asymmetry_percent"] is not None]
     return {"rows": rows, "mape_percent": errors,
+            # rows that stopped part way and were measured at their last dump, not in mape_percent
+            "stopped_rows_measured": [r["point"] for r in rows
+                                      if r.get("last_frame") and "error" not in r["last_frame"]],
             "rim_asymmetry_percent_mean": float(sum(asymmetry) / len(asymmetry)) if asymmetry else None,
             "mechanisms_right": sum(r["mechanism"] == r["measured_mechanism"] for r in mech),
             "mechanisms_total": len(mech), "settings": settings}
@@ -507,6 +534,12 @@ def _print(report: dict, output) -> None:
     for r in rows:
         if r.get("error"):
             print(f"point {r['point']}: " + (f"failed ({r['error']})" if r.get("run_dir") else r["error"]))
+            lf = r.get("last_frame") or {}
+            if lf.get("depth_um") is not None:
+                print(f"  at its last dump ({lf['frame_time_us']:.4g} us, erodent "
+                      f"{'still in contact' if lf['erodent_in_contact'] else 'free'}): depth {lf['depth_um']:.0f} um, "
+                      f"lip {'-' if lf['lip_um'] is None else round(lf['lip_um'])} um, {lf['mechanism']}; "
+                      "not in the MAPE")
             continue
         print(f"point {r['point']}: depth {r['depth_um']:.0f} um (measured {r['measured_depth_um']}), lip "
               f"{r['lip_um'] if r['lip_um'] is None else round(r['lip_um'])} um (measured {r['measured_lip_um']}), "

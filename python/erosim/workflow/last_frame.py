@@ -159,3 +159,32 @@ def analyze_last_frame(run_dir: Path) -> dict:
     summary["last_frame"] = record
     write_json_atomic(out / "summary.json", summary)
     return summary
+
+
+# a stopped row's figures that a validation report shows beside its finished rows
+PARTIAL_KEYS = ("depth_um", "lip_um", "lip_front_um", "lip_rear_um", "crater_area_um2", "crater_volume_mm3",
+                "mechanism", "tumbling")
+RECORD_KEYS = ("frame_step", "frame_time_us", "stop_reason", "erodent_in_contact", "erodent_speed_mps")
+
+
+def partial_figures(run_dir: Path | str | None) -> dict | None:
+    """A single impact that stopped (a guard, a fault, a kill) measured at its last frame, for
+    the report row that records its failure: the frame's step and time, why it stopped, whether
+    the erodent was still in contact and its speed, and the crater figures then.
+    None where there is nothing to measure this way: no run directory, or a run that finished
+    (its failure lies in the analysis, which the last frame would repeat).  Where the frame
+    cannot be measured, ``{"error": why}``: the row stays failed either way."""
+    if run_dir is None or not (Path(run_dir) / "scene.json").is_file():
+        return None
+    run_dir = Path(run_dir)
+    if (run_dir / "target_final.dump").is_file():
+        return None
+    try:
+        summary = analyze_last_frame(run_dir)
+    except (OSError, ValueError, KeyError, IndexError) as exc:
+        return {"error": f"not measurable at its last frame: {exc}"}
+    lip = summary.get("lip_um")
+    figures = {k: summary.get(k) for k in PARTIAL_KEYS}
+    figures["lip_um"] = lip if lip and lip > 0 else None      # as a finished row: no pile-up, no lip
+    return {**{k: summary["last_frame"][k] for k in RECORD_KEYS}, **figures,
+            "summary": str(run_dir / LAST_FRAME_DIR / "summary.json")}
