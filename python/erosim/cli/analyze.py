@@ -11,9 +11,10 @@ import json
 import math
 from pathlib import Path
 
-from ..workflow import isolated, overlapping, single_impact
+from ..workflow import isolated, overlapping
 
-KINDS = ("rhomboid_2d", "sequence_2d", isolated.KIND, overlapping.KIND)
+SINGLE_IMPACTS = isolated.single_impact_analyzers()
+KINDS = (*SINGLE_IMPACTS, "sequence_2d", overlapping.KIND)
 
 
 def add_parser(sub):
@@ -65,8 +66,8 @@ def main(args) -> int:
     kind = json.loads(scene.read_text()).get("kind")
     if kind not in KINDS:
         raise ValueError(f"{run_dir}: no analysis for scene kind {kind!r}; allowed: {', '.join(KINDS)}")
-    if args.rate_field and kind not in ("rhomboid_2d", isolated.KIND):
-        raise ValueError(f"{run_dir}: --rate-field is for single impacts (rhomboid_2d, {isolated.KIND}), "
+    if args.rate_field and kind not in SINGLE_IMPACTS:
+        raise ValueError(f"{run_dir}: --rate-field is for single impacts ({', '.join(SINGLE_IMPACTS)}), "
                          f"not {kind!r}")
     if args.last_frame and args.pictures_only:
         raise ValueError(f"{run_dir}: --last-frame measures a crater; --pictures-only measures none")
@@ -79,13 +80,12 @@ def main(args) -> int:
         print(f"measured at step {lf['frame_step']} ({lf['frame_time_us']:.4g} us, {lf['source_dump']}) in "
               f"{run_dir / LAST_FRAME_DIR}" + (f"; the run stopped: {lf['stop_reason']}" if lf["stop_reason"] else ""))
     elif not args.pictures_only:
-        if kind in ("rhomboid_2d", isolated.KIND):
+        if kind in SINGLE_IMPACTS:
             for needed in ("target_initial.dump", "target_final.dump", "erodent.txt"):
                 if not (run_dir / needed).is_file():
                     raise FileNotFoundError(f"{run_dir}: {needed} is missing; did the run finish? (see lammps.out; "
                                             "--last-frame measures a stopped run at its last dump)")
-            analyze = single_impact.analyze if kind == "rhomboid_2d" else isolated.analyze
-            print(json.dumps(analyze(run_dir), indent=2, sort_keys=True))
+            print(json.dumps(SINGLE_IMPACTS[kind](run_dir), indent=2, sort_keys=True))
         elif kind == overlapping.KIND:
             result = overlapping.analyze(run_dir)
             print(json.dumps(result["summary"], indent=2, sort_keys=True))

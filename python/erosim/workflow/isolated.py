@@ -25,11 +25,17 @@ from ..atomic import write_text_atomic
 from ..inputs.render import render_to
 from ..spec.isolated import IsolatedImpact
 from ..spec.materials import target_material
+from . import single_impact
 from .rundir import versions, write_json_atomic
 from .single_impact import run  # noqa: F401  (the same launcher runs every single-run scene)
 
 TEMPLATE = "isolated_3d.lmp.j2"
 KIND = "isolated_3d"
+
+
+def single_impact_analyzers() -> dict:
+    """The analysis of each scene kind with one erodent and one crater, by scene.json's kind."""
+    return {single_impact.KIND: single_impact.analyze, KIND: analyze}
 
 
 def prepare(spec: IsolatedImpact, run_dir: Path) -> Path:

@@ -140,11 +140,11 @@ def stage(run_dir: Path) -> Path:
 def analyze_last_frame(run_dir: Path) -> dict:
     """Stage the last frame and measure it (rhomboid or isolated single impact); the summary,
     with its ``last_frame`` record, goes to RUN/last_frame/summary.json."""
-    from . import isolated, single_impact
+    from .isolated import single_impact_analyzers
 
     run_dir = Path(run_dir)
     kind = json.loads((run_dir / "scene.json").read_text()).get("kind")
-    analyzers = {"rhomboid_2d": single_impact.analyze, isolated.KIND: isolated.analyze}
+    analyzers = single_impact_analyzers()
     if kind not in analyzers:
         raise ValueError(f"{run_dir}: --last-frame measures single impacts ({', '.join(analyzers)}), not {kind!r}")
     out = stage(run_dir)

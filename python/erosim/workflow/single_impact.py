@@ -28,10 +28,14 @@ from ..spec.rhomboid import CHECKPOINT_STEPS, RhomboidImpact
 from . import checkpoint
 from .rundir import versions, write_json_atomic
 
+
+KIND = "rhomboid_2d"   # scene.json's kind of a rhomboid impact (2D, thin slice or full 3D)
+
+
 def prepare(spec: RhomboidImpact, run_dir: Path, checkpoint_steps: int = CHECKPOINT_STEPS) -> Path:
     """Write scene.json, versions.json and the rendered in.lammps into run_dir (checkpoints every
     checkpoint_steps steps, 0: none)."""
-    write_json_atomic(run_dir / "scene.json", {"kind": "rhomboid_2d", **spec.model_dump()})
+    write_json_atomic(run_dir / "scene.json", {"kind": KIND, **spec.model_dump()})
     write_json_atomic(run_dir / "versions.json", versions())
     return render_to(spec.template_name(), spec.template_values(checkpoint_steps), run_dir / "in.lammps")
 
@@ -332,7 +336,7 @@ def analyze(run_dir: Path) -> dict:
     crater_mass = spec.material().density * crater_volume
     summary["cutting_fraction"] = cutting_fraction(1e-6 * summary["removed_chip_mg"], crater_mass)
     summary["mechanism"] = crater_mechanism(summary["removal_mechanism"], summary["cutting_fraction"])
-    write_results(run_dir / "results.h5", "rhomboid_2d", summary, (centres, profile), surface, traj, energy)
+    write_results(run_dir / "results.h5", KIND, summary, (centres, profile), surface, traj, energy)
     _plot(run_dir, centres, profile, surface, final[np.abs(final[:, -1]) < dx] if spec.whole_thickness else final,
           traj, spec, summary)
     _plot_energy(run_dir)
