@@ -7,14 +7,14 @@ import sys
 
 from .. import __version__
 from . import analyze, calibrate, convergence, demo, ensemble, models, partscale, report, run, sample, stability, submit
-from . import switches, validate
+from . import status, switches, validate
 from . import crater_sizes, erosion_rate, surface    # post-processing across runs
 
 COMMANDS = {"demo": demo, "sample": sample, "run": run, "submit": submit, "analyze": analyze,
             "ensemble": ensemble, "convergence": convergence, "validate": validate, "report": report,
             "models": models, "calibrate": calibrate, "partscale": partscale, "stability": stability,
             "switches": switches}
-COMMANDS.update({"erosion-rate": erosion_rate, "crater-sizes": crater_sizes, "surface": surface})
+COMMANDS.update({"erosion-rate": erosion_rate, "crater-sizes": crater_sizes, "surface": surface, "status": status})
 
 
 def main(argv=None) -> int:

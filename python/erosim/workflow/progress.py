@@ -1,0 +1,186 @@
+"""Where a run stands, read from the files it writes, while it runs or after it stopped
+(``erosim status RUN|REPORT ...``).
+
+A long single impact (hours at 10 um) ends when its erodent is done, not at a fixed step, so
+no progress bar can say how long it has left.  What can be said, and what this reads: the
+simulated time reached against the run's time limit (TMAX), the erodent's contacts and
+vertical speed now (approaching, in contact, leaving), the energy drift so far against the
+guard's tolerance, the step rate, the newest checkpoint, and how long ago the run last wrote.
+From these an upper bound on the time left follows (to TMAX at the current rate).
+Nothing here writes to the run directory."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from ..analysis.lammps_output import read_thermo
+from . import checkpoint
+from .last_frame import stop_reason
+
+# a run whose log has not grown for this long is reported as silent (killed, or stalled)
+SILENT_AFTER_S = 600.0
+# the states a run can be in, as status reports them
+STATES = {
+    "finished": "LAMMPS ran the latest part to its end",
+    "stopped": "a guard or a fault stopped it (its ERROR line)",
+    "running": "a LAMMPS process of this machine runs in it and its log grows",
+    "stalled": "a LAMMPS process of this machine runs in it, but its log has not grown for a while",
+    "not running here": "no LAMMPS process of this machine runs in it, its log grew lately: it runs on "
+                        "another node, or was killed just now",
+    "silent": "no process here and no output for a while: killed, or its node lost",
+    "not started": "no log yet",
+}
+
+
+@dataclass(frozen=True)
+class RunProgress:
+    """One run's state; None where its files do not say (no thermo line yet, no such column)."""
+
+    run_dir: str
+    state: str                          # one of STATES
+    stop_reason: str | None             # the ERROR line of a stopped run
+    parts: int                          # 1 + the resumed parts
+    step: int | None
+    time_us: float | None
+    max_time_us: float | None           # TMAX: the run ends there at the latest
+    contacts: int | None                # target particles in contact with the erodent (fix erodent)
+    erodent_vy_mps: float | None        # its vertical speed (negative: into the target)
+    energy_drift_percent: float | None  # total energy now against the run's start
+    energy_tolerance_percent: float | None
+    dt_s: float | None                  # the time step now
+    steps_per_s: float | None           # over the last two thermo lines of the latest part
+    wall_s: float | None                # over the parts, as their thermo 'cpu' column gives it
+    checkpoint_age_s: float | None      # since the newest complete checkpoint was written
+    silent_s: float | None              # since the latest log was last written
+    at_most_s: float | None             # wall time to TMAX at the current step rate: an upper bound
+
+
+def _variable(in_lammps: Path, name: str) -> float | None:
+    """The value of ``variable NAME index VALUE`` in a rendered input, None where it has none."""
+    for line in in_lammps.read_text(errors="replace").splitlines():
+        words = line.split()
+        if words[:3] == ["variable", name, "index"] and len(words) == 4:
+            try:
+                return float(words[3])
+            except ValueError:
+                return None
+    return None
+
+
+def _part_logs(run_dir: Path) -> list[Path]:
+    """The logs of the run's parts, in order: in.lammps's, then each resumed part's."""
+    return [run_dir / "log.lammps"] + [run_dir / f"log.in.resume_{k}.lammps" for k in checkpoint.resumed_parts(run_dir)]
+
+
+def lammps_running_in(run_dir: Path) -> bool:
+    """Whether a LAMMPS process of this machine has run_dir as its working directory (Linux
+    /proc; False where that cannot be read)."""
+    target = Path(run_dir).resolve()
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            if Path(proc / "cwd").resolve() == target and b"lmp" in (proc / "cmdline").read_bytes():
+                return True
+        except OSError:
+            continue
+    return False
+
+
+def _last(table: dict, name: str) -> float | None:
+    column = table.get(name)
+    return float(column[-1]) if column is not None and len(column) else None
+
+
+def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
+    """The state of the run in run_dir (module docstring); now: the clock to age files by."""
+    from .single_impact import lammps_finished
+
+    run_dir = Path(run_dir)
+    if not (run_dir / "in.lammps").is_file():
+        raise FileNotFoundError(f"{run_dir}: no in.lammps; not an erosim run directory")
+    now = time.time() if now is None else now
+    logs = [log for log in _part_logs(run_dir) if log.is_file()]
+    tables = [t for log in logs for t in read_thermo(log)[-1:]]   # each part's run command
+    latest = tables[-1] if tables else {}
+    t_max = _variable(run_dir / "in.lammps", "TMAX")
+    etol = _variable(run_dir / "in.lammps", "ETOL")
+    step, t, dt = _last(latest, "Step"), _last(latest, "Time"), _last(latest, "Dt")
+    rate = None
+    if "CPU" in latest and len(latest["CPU"]) >= 2:
+        d_wall = float(latest["CPU"][-1] - latest["CPU"][-2])
+        rate = float(latest["Step"][-1] - latest["Step"][-2]) / d_wall if d_wall > 0 else None
+    walls = [_last(table, "CPU") for table in tables]
+    drift = None
+    try:                                  # the total every part's guard compares with
+        first = checkpoint.initial_total_energy(run_dir)
+    except RuntimeError:
+        first = next((table["v_etot"][0] for table in tables if len(table.get("v_etot", []))), None)
+    if first is not None and _last(latest, "v_etot") is not None and first != 0.0:
+        drift = 100.0 * (_last(latest, "v_etot") / float(first) - 1.0)
+    newest = checkpoint.latest_checkpoint(run_dir)
+    silent = now - max(log.stat().st_mtime for log in logs) if logs else None
+    reason = stop_reason(run_dir)
+    if lammps_finished(run_dir) is not None:
+        state = "finished"
+    elif reason is not None:
+        state = "stopped"
+    elif not logs:
+        state = "not started"
+    elif lammps_running_in(run_dir):
+        state = "running" if silent < SILENT_AFTER_S else "stalled"
+    else:
+        state = "not running here" if silent < SILENT_AFTER_S else "silent"
+    at_most = None
+    if state in ("running", "not running here") and rate and dt and t is not None and t_max is not None:
+        at_most = max(0.0, (t_max - t) / dt / rate)
+    contacts = _last(latest, "f_ero[5]")
+    return RunProgress(
+        run_dir=str(run_dir), state=state, stop_reason=reason, parts=max(1, len(logs)),
+        step=None if step is None else int(step), time_us=None if t is None else 1e6 * t,
+        max_time_us=None if t_max is None else 1e6 * t_max,
+        contacts=None if contacts is None else int(contacts),
+        erodent_vy_mps=_last(latest, "v_evy") if "v_evy" in latest else _last(latest, "v_evz"),
+        energy_drift_percent=drift, energy_tolerance_percent=None if etol is None else 100.0 * etol,
+        dt_s=dt, steps_per_s=rate, wall_s=sum(w for w in walls if w is not None) if any(w is not None for w in walls) else None,
+        checkpoint_age_s=None if newest is None else now - newest.stat().st_mtime,
+        silent_s=silent, at_most_s=at_most)
+
+
+def as_dict(progress: RunProgress) -> dict:
+    return asdict(progress)
+
+
+def _duration(seconds: float | None) -> str:
+    if seconds is None or not math.isfinite(seconds):
+        return "-"
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def describe(p: RunProgress) -> str:
+    """One line a person reads: the state, how far, the erodent, the energy, the rate."""
+    parts = [p.state]
+    if p.time_us is not None:
+        parts.append(f"{p.time_us:.3g} us" + (f" of at most {p.max_time_us:.3g}" if p.max_time_us else ""))
+    if p.contacts is not None:
+        motion = "" if p.erodent_vy_mps is None else f", erodent {p.erodent_vy_mps:+.3g} m/s vertically"
+        parts.append(f"{p.contacts} contacts{motion}")
+    if p.energy_drift_percent is not None:
+        tol = f" (guard {p.energy_tolerance_percent:g} %)" if p.energy_tolerance_percent else ""
+        parts.append(f"energy {p.energy_drift_percent:+.2f} %{tol}")
+    if p.steps_per_s:
+        per_us = _duration(1e-6 / p.dt_s / p.steps_per_s) if p.dt_s else None
+        parts.append(f"{p.steps_per_s:.3g} steps/s" + (f" (1 us simulated per {per_us})" if per_us else ""))
+    if p.at_most_s is not None:
+        parts.append(f"at most {_duration(p.at_most_s)} left (to TMAX)")
+    if p.state in ("silent", "stalled", "not running here"):
+        parts.append(f"no output for {_duration(p.silent_s)}; newest checkpoint "
+                     + (f"{_duration(p.checkpoint_age_s)} old" if p.checkpoint_age_s is not None else "none"))
+    if p.state == "stopped" and p.stop_reason:
+        parts.append(p.stop_reason)
+    return "; ".join(parts)
