@@ -212,3 +212,11 @@ def test_rungs_that_differ_only_in_spacing_are_extrapolated(tmp_path, cases):
     assert "| 6 | crater depth | - | 160 | 150 | none | 200 | - |" in text
     assert "| 8 |" not in text.split("## Convergence with spacing")[1].split("## Mechanism")[0]   # no rung ran it
     assert spacing_ladders([SPH, RP]) == []            # no ladder, no section
+
+
+@pytest.mark.parametrize("notes", ["Row 6 ran on a graded target.", ["Row 6 ran on a graded target."]])
+def test_a_records_notes_are_its_paragraphs_or_one_paragraph(tmp_path, cases, notes):
+    """Hand-written records carry their notes as a list of paragraphs or as one string; either
+    way the paragraph comes out whole (a string was once spread one letter a line)."""
+    text, _ = _validation_markdown(tmp_path, cases, {**SPH, "notes": notes}, "noted")
+    assert "## Notes\n\nRow 6 ran on a graded target.\n" in text

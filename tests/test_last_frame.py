@@ -167,6 +167,10 @@ def test_an_isolated_3d_impact_at_its_last_dump(tmp_path):
     assert not early["last_frame"]["erodent_has_struck"] and early["last_frame"]["stop_reason"].startswith("ERROR")
     assert early["rebound_speed_mps"] is None and early["depth_um"] == 0.0
     assert early["last_frame"]["erodent_speed_mps"] == pytest.approx(117.0, rel=1e-9)
+    # a validate row stopped so early has no crater to report, and says why
+    from erosim.workflow.last_frame import partial_figures
+
+    assert partial_figures(tmp_path / "early")["error"].endswith("comes before the erodent struck: no crater to measure")
 
 
 def test_partial_figures_are_the_last_frames_or_none_where_there_is_nothing_to_measure(runs, tmp_path):

@@ -235,6 +235,8 @@ def markdown(report: dict, cases_csv: str | Path, out: str | Path, title: str | 
     lines += rim_lines(rows, reference)
     lines += stopped_lines(rows)
     if report.get("notes"):
-        lines += ["## Notes", "", *report["notes"], ""]
+        # a record's notes: paragraphs, or one paragraph as a bare string (hand-written records)
+        notes = report["notes"]
+        lines += ["## Notes", "", *([notes] if isinstance(notes, str) else notes), ""]
     out.write_text("\n".join(lines))
     return out

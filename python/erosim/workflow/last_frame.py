@@ -173,18 +173,30 @@ def partial_figures(run_dir: Path | str | None) -> dict | None:
     the erodent was still in contact and its speed, and the crater figures then.
     None where there is nothing to measure this way: no run directory, or a run that finished
     (its failure lies in the analysis, which the last frame would repeat).  Where the frame
-    cannot be measured, ``{"error": why}``: the row stays failed either way."""
+    cannot be measured, or comes before the erodent struck, ``{"error": why}``: the row stays
+    failed either way."""
     if run_dir is None or not (Path(run_dir) / "scene.json").is_file():
         return None
     run_dir = Path(run_dir)
     if (run_dir / "target_final.dump").is_file():
         return None
+    def before_strike(record: dict) -> dict:
+        return {"error": f"its last complete dump (step {record['frame_step']}, {record['frame_time_us']:.3g} us) "
+                         "comes before the erodent struck: no crater to measure"}
+
     try:
         summary = analyze_last_frame(run_dir)
     except (OSError, ValueError, KeyError, IndexError) as exc:
+        staged = run_dir / LAST_FRAME_DIR / RECORD
+        record = json.loads(staged.read_text()) if staged.is_file() else None
+        if record is not None and not record["erodent_has_struck"]:
+            return before_strike(record)      # the analysis of a frame with no impact in it may fail
         return {"error": f"not measurable at its last frame: {exc}"}
+    record = summary["last_frame"]
+    if not record["erodent_has_struck"]:
+        return before_strike(record)
     lip = summary.get("lip_um")
     figures = {k: summary.get(k) for k in PARTIAL_KEYS}
     figures["lip_um"] = lip if lip and lip > 0 else None      # as a finished row: no pile-up, no lip
-    return {**{k: summary["last_frame"][k] for k in RECORD_KEYS}, **figures,
+    return {**{k: record[k] for k in RECORD_KEYS}, **figures,
             "summary": str(run_dir / LAST_FRAME_DIR / "summary.json")}
