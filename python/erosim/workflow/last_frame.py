@@ -167,6 +167,11 @@ PARTIAL_KEYS = ("depth_um", "lip_um", "lip_front_um", "lip_rear_um", "crater_are
 RECORD_KEYS = ("frame_step", "frame_time_us", "stop_reason", "erodent_in_contact", "erodent_speed_mps")
 
 
+def _before_strike(record: dict) -> dict:
+    return {"error": f"its last complete dump (step {record['frame_step']}, {record['frame_time_us']:.3g} us) "
+                     "comes before the erodent struck: no crater to measure"}
+
+
 def partial_figures(run_dir: Path | str | None) -> dict | None:
     """A single impact that stopped (a guard, a fault, a kill) measured at its last frame, for
     the report row that records its failure: the frame's step and time, why it stopped, whether
@@ -180,21 +185,17 @@ def partial_figures(run_dir: Path | str | None) -> dict | None:
     run_dir = Path(run_dir)
     if (run_dir / "target_final.dump").is_file():
         return None
-    def before_strike(record: dict) -> dict:
-        return {"error": f"its last complete dump (step {record['frame_step']}, {record['frame_time_us']:.3g} us) "
-                         "comes before the erodent struck: no crater to measure"}
-
     try:
         summary = analyze_last_frame(run_dir)
     except (OSError, ValueError, KeyError, IndexError) as exc:
         staged = run_dir / LAST_FRAME_DIR / RECORD
         record = json.loads(staged.read_text()) if staged.is_file() else None
         if record is not None and not record["erodent_has_struck"]:
-            return before_strike(record)      # the analysis of a frame with no impact in it may fail
+            return _before_strike(record)     # the analysis of a frame with no impact in it may fail
         return {"error": f"not measurable at its last frame: {exc}"}
     record = summary["last_frame"]
     if not record["erodent_has_struck"]:
-        return before_strike(record)
+        return _before_strike(record)
     lip = summary.get("lip_um")
     figures = {k: summary.get(k) for k in PARTIAL_KEYS}
     figures["lip_um"] = lip if lip and lip > 0 else None      # as a finished row: no pile-up, no lip
