@@ -117,3 +117,22 @@ def test_the_command_reads_a_validate_report_row_by_row(tmp_path, capsys):
     (tmp_path / "bad.json").write_text("{}")
     assert cli(["status", str(tmp_path / "bad.json")]) == 2
     assert "not an erosim validate report" in capsys.readouterr().err
+
+
+def test_an_ensemble_is_summed_up_by_state_and_lists_its_unfinished_members(tmp_path, capsys):
+    """Three members: one finished, one stopped by its guard, one prepared and not started;
+    the listing names the stopped one only, the last line counts all three."""
+    ens = tmp_path / "ensemble"
+    ens.mkdir()
+    (ens / "plan.json").write_text("[]")
+    done = _run_dir(ens, ROWS, tail="Loop time of 30 on 1 procs\n", name="member-0000")
+    (done / "lammps.finished.json").write_text("{}")
+    _run_dir(ens, ROWS, tail="ERROR: fix sph/solid/energy_guard: energy growth\n", name="member-0001")
+    (ens / "member-0002").mkdir()
+    (ens / "member-0002" / "in.lammps").write_text("run 1\n")
+    assert cli(["status", str(ens)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("member-0001: stopped;")
+    assert lines[1] == f"{ens}: 3 members: 1 finished, 1 not started, 1 stopped"
+    assert cli(["status", str(ens), "--all"]) == 0
+    assert len(capsys.readouterr().out.splitlines()) == 4

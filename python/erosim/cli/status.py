@@ -14,10 +14,17 @@ def add_parser(sub):
     p.add_argument("paths", nargs="+", metavar="RUN|REPORT",
                    help="run directories, or erosim validate reports (JSON), whose rows name theirs")
     p.add_argument("--json", action="store_true", help="one JSON object per run instead of a line")
+    p.add_argument("--all", action="store_true",
+                   help="a line for every run of an ensemble (default: only those neither finished nor waiting)")
 
 
 def runs_of(path: Path) -> list[tuple[str, Path | None, str | None]]:
-    """(label, run directory or None, note) for a run directory or each row of a validate report."""
+    """(label, run directory or None, note) for a run directory, each member of an ensemble
+    directory (plan.json, member-NNNN) or each row of a validate report."""
+    if path.is_dir() and not (path / "in.lammps").is_file() and (path / "plan.json").is_file():
+        members = sorted(p for p in path.glob("member-[0-9]*") if p.is_dir())
+        return [(p.name, p, None) if (p / "in.lammps").is_file() else (p.name, None, "not prepared")
+                for p in members]
     if path.is_dir():
         return [(str(path), path, None)]
     if not path.is_file():
@@ -39,15 +46,25 @@ def runs_of(path: Path) -> list[tuple[str, Path | None, str | None]]:
     return out
 
 
+# states an ensemble's line-per-run listing leaves out unless --all: the many members done or waiting
+QUIET_STATES = ("finished", "not started")
+
+
 def main(args) -> int:
-    entries = [entry for p in args.paths for entry in runs_of(Path(p))]
-    for label, run_dir, note in entries:
-        if run_dir is None:
-            print(json.dumps({"label": label, "state": None, "note": note}) if args.json else f"{label}: {note}")
-            continue
-        progress = run_progress(run_dir)
-        if args.json:
-            print(json.dumps({"label": label, **as_dict(progress)}, sort_keys=True))
-        else:
-            print(f"{label}: {describe(progress)}" + ("" if label == str(run_dir) else f"  [{run_dir}]"))
+    for path in map(Path, args.paths):
+        entries = runs_of(path)
+        ensemble = path.is_dir() and (path / "plan.json").is_file() and not (path / "in.lammps").is_file()
+        counts: dict[str, int] = {}
+        for label, run_dir, note in entries:
+            progress = None if run_dir is None else run_progress(run_dir)
+            state = note if progress is None else progress.state
+            counts[state] = counts.get(state, 0) + 1
+            if args.json:
+                print(json.dumps({"label": label, "state": None, "note": note} if progress is None
+                                 else {"label": label, **as_dict(progress)}, sort_keys=True))
+            elif not ensemble or args.all or state not in QUIET_STATES:
+                text = note if progress is None else describe(progress)
+                print(f"{label}: {text}" + ("" if run_dir is None or label == str(run_dir) else f"  [{run_dir}]"))
+        if ensemble and not args.json:
+            print(f"{path}: {len(entries)} members: " + ", ".join(f"{n} {state}" for state, n in sorted(counts.items())))
     return 0
