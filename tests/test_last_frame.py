@@ -240,3 +240,19 @@ def test_validate_measures_a_stopped_row_at_its_last_frame_outside_the_means(run
     assert cli([*argv, "-o", str(again), "--resume", str(out), "--points", "none", "--reanalyze"]) == 0
     rep2 = json.loads(again.read_text())
     assert rep2["rows"][1]["last_frame"]["depth_um"] == lf["depth_um"] and rep2["stopped_rows_measured"] == [2]
+
+
+@pytest.mark.parametrize(("failure", "hinted"), [
+    ("ERROR: fix sph/solid/energy_guard: energy loss: the total energy v_etot = 1 at step 750", True),
+    ("was stopped by SIGTERM (exit status 241), from outside the run", False),   # --resume is its remedy
+])
+def test_erosim_run_of_an_impact_a_guard_stopped_names_last_frame(tmp_path, monkeypatch, capsys, failure, hinted):
+    from datafiles import TINY_SCENE
+
+    def stopped(run_dir, **_):
+        raise RuntimeError(f"LAMMPS in {run_dir}: {failure}")
+
+    monkeypatch.setattr(single_impact, "run", stopped)
+    assert cli(["run", str(TINY_SCENE), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert failure in err and ("--last-frame` measures the impact as it stood" in err) == hinted

@@ -82,7 +82,7 @@ def main(args) -> int:
     spec = scene.impact()
     run_dir = new_scene_run_dir(args.out, args.scene, scene)
     print(f"erosim run: {scene.scene.name} -> {run_dir} ({nprocs} rank(s))")
-    with _failure_recorded(run_dir):
+    with _failure_recorded(run_dir), _last_frame_hint(run_dir):
         single_impact.prepare(spec, run_dir, scene.run.checkpoint_steps)
         wall = single_impact.run(run_dir, nprocs=nprocs, progress=not args.no_progress, max_time_s=spec.expected_duration_s())
         summary = _analyze_single(run_dir, wall)
@@ -101,6 +101,19 @@ def _failure_recorded(run_dir: Path):
         with contextlib.suppress(Exception):
             record(run_dir.parent, run_dir, "failed", error=str(exc)[:500])
         raise
+
+
+@contextlib.contextmanager
+def _last_frame_hint(run_dir: Path):
+    """A single impact that a guard or a fault stopped (an ERROR line, no final dump): the
+    error says how to measure it as it stood."""
+    try:
+        yield
+    except RuntimeError as exc:
+        if "ERROR" not in str(exc) or (run_dir / "target_final.dump").is_file():
+            raise
+        raise RuntimeError(f"{exc}\n`erosim analyze {run_dir} --last-frame` measures the impact as it stood at "
+                           "its last dump") from exc
 
 
 def _analyze_single(run_dir: Path, wall: float) -> dict:
@@ -229,7 +242,8 @@ def resume(run_dir: Path, nprocs: int, progress: bool, members_text: str | None 
             print(f"erosim run --resume: {run_dir}: the LAMMPS run is complete, analysing it again")
             wall = json.loads(marker.read_text())["wall_seconds"]
         else:
-            wall, how = single_impact.resume(run_dir, nprocs=nprocs, progress=progress)
+            with _last_frame_hint(run_dir):
+                wall, how = single_impact.resume(run_dir, nprocs=nprocs, progress=progress)
             print(f"erosim run --resume: {run_dir}: the LAMMPS run did not finish; {how}")
         _analyze_single(run_dir, wall)
     return 0
