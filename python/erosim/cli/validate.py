@@ -341,6 +341,7 @@ def main(args) -> int:
         # a report before any row has finished: killed even then, it names each row's run
         # directory, from which --resume REPORT goes on
         write_json_atomic(args.output, assemble("not run: still running when this report was written"))
+        print(f"{len(todo)} row(s) to run; `erosim status {args.output}` shows where each stands", flush=True)
         with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
             futures = {pool.submit(_run_case, str(dirs[int(c["point"])]), c, rung, args.np,
                                    int(c["point"]) in continued): c
