@@ -4,6 +4,7 @@ part), and one directory a live process named lmp works in."""
 
 import json
 import os
+import signal
 import subprocess
 import time
 
@@ -94,8 +95,19 @@ def test_a_process_named_lmp_working_in_the_directory_makes_it_running(tmp_path)
                 break
             time.sleep(0.05)
         assert run_progress(d).state == "running"
+        proc.send_signal(signal.SIGSTOP)          # as a scheduler suspends a job
+        for _ in range(50):
+            if run_progress(d).state == "paused":
+                break
+            time.sleep(0.05)
+        assert run_progress(d).state == "paused"
+        proc.send_signal(signal.SIGCONT)
         old = time.time() - SILENT_AFTER_S - 60
         os.utime(d / "log.lammps", (old, old))
+        for _ in range(50):
+            if run_progress(d).state == "stalled":
+                break
+            time.sleep(0.05)
         assert run_progress(d).state == "stalled"
     finally:
         proc.kill()

@@ -28,6 +28,7 @@ STATES = {
     "stopped": "a guard or a fault stopped it (its ERROR line)",
     "running": "a LAMMPS process of this machine runs in it and its log grows",
     "stalled": "a LAMMPS process of this machine runs in it, but its log has not grown for a while",
+    "paused": "its LAMMPS processes on this machine are stopped (SIGSTOP, a suspended job); SIGCONT resumes them",
     "not running here": "no LAMMPS process of this machine runs in it, its log grew lately: it runs on "
                         "another node, or was killed just now",
     "silent": "no process here and no output for a while: killed, or its node lost",
@@ -75,17 +76,25 @@ def _part_logs(run_dir: Path) -> list[Path]:
     return [run_dir / "log.lammps"] + [run_dir / f"log.in.resume_{k}.lammps" for k in checkpoint.resumed_parts(run_dir)]
 
 
-def lammps_running_in(run_dir: Path) -> bool:
-    """Whether a LAMMPS process of this machine has run_dir as its working directory (Linux
-    /proc; False where that cannot be read)."""
+def lammps_processes_in(run_dir: Path) -> list[str]:
+    """The states (the /proc stat letter: R, S, D, T ...) of the LAMMPS processes of this machine
+    whose working directory is run_dir, one per rank; [] where there are none or /proc cannot
+    be read (another system)."""
     target = Path(run_dir).resolve()
+    states = []
     for proc in Path("/proc").glob("[0-9]*"):
         try:
             if Path(proc / "cwd").resolve() == target and b"lmp" in (proc / "cmdline").read_bytes():
-                return True
-        except OSError:
+                # stat: pid (comm) state ...; comm may hold spaces, the state follows its ')'
+                states.append((proc / "stat").read_text().rsplit(")", 1)[1].split()[0])
+        except (OSError, IndexError):
             continue
-    return False
+    return states
+
+
+def lammps_running_in(run_dir: Path) -> bool:
+    """Whether a LAMMPS process of this machine works in run_dir."""
+    return bool(lammps_processes_in(run_dir))
 
 
 def _last(table: dict, name: str) -> float | None:
@@ -128,8 +137,11 @@ def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
         state = "stopped"
     elif not logs:
         state = "not started"
-    elif lammps_running_in(run_dir):
-        state = "running" if silent < SILENT_AFTER_S else "stalled"
+    elif processes := lammps_processes_in(run_dir):
+        if all(letter in "Tt" for letter in processes):
+            state = "paused"                  # SIGSTOP, or a job suspended by its scheduler
+        else:
+            state = "running" if silent < SILENT_AFTER_S else "stalled"
     else:
         state = "not running here" if silent < SILENT_AFTER_S else "silent"
     at_most = None
@@ -178,7 +190,7 @@ def describe(p: RunProgress) -> str:
         parts.append(f"{p.steps_per_s:.3g} steps/s" + (f" (1 us simulated per {per_us})" if per_us else ""))
     if p.at_most_s is not None:
         parts.append(f"at most {_duration(p.at_most_s)} left (to TMAX)")
-    if p.state in ("silent", "stalled", "not running here"):
+    if p.state in ("silent", "stalled", "paused", "not running here"):
         parts.append(f"no output for {_duration(p.silent_s)}; newest checkpoint "
                      + (f"{_duration(p.checkpoint_age_s)} old" if p.checkpoint_age_s is not None else "none"))
     if p.state == "stopped" and p.stop_reason:
