@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.dumps import dump_is_complete, dump_series, read_frame
+from ..analysis.dumps import DumpFormatError, DumpFrame, dump_series, read_frame
 from ..analysis.energy import energy_columns
 from ..analysis.erodents import TRAJECTORY_COLUMNS, read_trajectories, trajectory_files
 from ..atomic import write_text_atomic
@@ -43,11 +43,14 @@ def final_dump_columns(in_lammps: Path) -> list[str]:
     raise ValueError(f"{in_lammps}: no 'write_dump all custom target_final.dump ...' line; not a single-impact input")
 
 
-def last_complete_dump(run_dir: Path) -> tuple[int, Path]:
-    """The step and path of the latest complete target.<step>.dump (a torn last one is passed over)."""
+def last_complete_frame(run_dir: Path, columns: list[str]) -> tuple[int, Path, DumpFrame]:
+    """The step, path and frame (in ``columns``) of the latest complete target.<step>.dump, read
+    once (a torn last one is passed over)."""
     for step, path in reversed(dump_series(Path(run_dir) / "target.*.dump")):
-        if dump_is_complete(path):
-            return step, path
+        try:
+            return step, path, read_frame(path, columns)
+        except DumpFormatError:          # torn: killed while LAMMPS wrote it
+            continue
     raise FileNotFoundError(f"{run_dir}: no complete target.<step>.dump to measure; the run stopped before its "
                             "first periodic dump (scene run.dump_every sets how often one is written)")
 
@@ -64,9 +67,8 @@ def stop_reason(run_dir: Path) -> str | None:
     return None
 
 
-def _write_frame(path: Path, source: Path, columns: list[str]) -> None:
-    """``source``'s frame in ``columns`` (its header kept), ids and types as integers."""
-    frame = read_frame(source, columns)
+def _write_frame(path: Path, source: Path, frame: DumpFrame, columns: list[str]) -> None:
+    """``source``'s frame (read in ``columns``) with its header, ids and types as integers."""
     with open(source, errors="replace") as fh:                         # TIMESTEP ... BOX BOUNDS
         header = [fh.readline().rstrip("\n") for _ in range(8)]
     data = np.column_stack([frame.columns[c] for c in columns])
@@ -110,8 +112,8 @@ def stage(run_dir: Path) -> Path:
         if not (out / RECORD).is_file() and any(out.iterdir()):
             raise FileExistsError(f"{out} exists and was not made by --last-frame; move it away first")
         shutil.rmtree(out)          # derived from the run: made again from its files
-    step, source = last_complete_dump(run_dir)
     columns = final_dump_columns(run_dir / "in.lammps")
+    step, source, frame = last_complete_frame(run_dir, columns)
     out.mkdir()
     for name in COPIED:
         if (run_dir / name).is_file():
@@ -120,7 +122,7 @@ def stage(run_dir: Path) -> Path:
         for p in run_dir.glob(pattern):
             shutil.copy2(p, out / p.name)
     (out / "target_initial.dump").symlink_to(Path("..") / "target_initial.dump")
-    _write_frame(out / "target_final.dump", source, columns)
+    _write_frame(out / "target_final.dump", source, frame, columns)
     rows = _write_trajectory(out / "erodent.txt", run_dir, step)
     _write_energy(out / "energy.txt", run_dir, step)
     col = {name: TRAJECTORY_COLUMNS.index(name) for name in ("step", "time", "vx", "vy", "vz", "contacts")}
