@@ -118,11 +118,13 @@ def test_the_command_reads_a_validate_report_row_by_row(tmp_path, capsys):
     d = _run_dir(tmp_path, ROWS)
     report = tmp_path / "report.json"
     report.write_text(json.dumps({"rows": [{"point": 1, "run_dir": str(d)},
-                                           {"point": 2, "run_dir": None, "error": "not run: not among --points"}]}))
+                                           {"point": 2, "run_dir": None, "error": "not run: not among --points"},
+                                           {"point": 3, "run_dir": str(d), "error": "LAMMPS was stopped by SIGTERM"}]}))
     assert cli(["status", str(report)]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("point 1: not running here; 1 us of at most 2; 15 contacts")
     assert out[1] == "point 2: not run: not among --points"
+    assert "; the report: LAMMPS was stopped by SIGTERM" in out[2]      # what the report recorded, beside the files
     assert cli(["status", str(d), "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
     assert record["step"] == 1000 and record["state"] == "not running here"

@@ -40,7 +40,9 @@ def runs_of(path: Path) -> list[tuple[str, Path | None, str | None]]:
         label = f"point {row.get('point')}"
         run_dir = row.get("run_dir")
         if run_dir and (Path(run_dir) / "in.lammps").is_file():
-            out.append((label, Path(run_dir), None))
+            # a row the report records as failed says so beside what its files say
+            failed = row.get("error") and not str(row["error"]).startswith("not run")
+            out.append((label, Path(run_dir), f"the report: {row['error'][:160]}" if failed else None))
         else:
             out.append((label, None, row.get("error") or ("done" if row.get("depth_um") is not None else "no run")))
     return out
@@ -61,9 +63,9 @@ def main(args) -> int:
             counts[state] = counts.get(state, 0) + 1
             if args.json:
                 print(json.dumps({"label": label, "state": None, "note": note} if progress is None
-                                 else {"label": label, **as_dict(progress)}, sort_keys=True))
+                                 else {"label": label, **as_dict(progress), "note": note}, sort_keys=True))
             elif not ensemble or args.all or state not in QUIET_STATES:
-                text = note if progress is None else describe(progress)
+                text = note if progress is None else describe(progress) + (f"; {note}" if note else "")
                 print(f"{label}: {text}" + ("" if run_dir is None or label == str(run_dir) else f"  [{run_dir}]"))
         if ensemble and not args.json:
             print(f"{path}: {len(entries)} members: " + ", ".join(f"{n} {state}" for state, n in sorted(counts.items())))
