@@ -155,6 +155,12 @@ def rim_lines(rows: list[dict], reference: dict) -> list[str]:
     return lines + [""]
 
 
+def stopped_part_way(row: dict) -> bool:
+    """A failed row of a validate report whose run was started and stopped (a guard, a fault, a
+    kill), not one still running or never run (their errors begin "not run")."""
+    return bool(row.get("error") and row.get("run_dir") and not str(row["error"]).startswith("not run"))
+
+
 def stop_cause(reason: str | None) -> str:
     """The stop reason shortened for a table cell: the guard's name and what it saw."""
     if not reason:

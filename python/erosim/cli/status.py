@@ -6,22 +6,29 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..analysis.validation_report import stopped_part_way
 from ..workflow.progress import as_dict, describe, run_progress
 
 
 def add_parser(sub):
     p = sub.add_parser("status", help="where runs stand: simulated time, erodent contact, energy drift, step rate")
-    p.add_argument("paths", nargs="+", metavar="RUN|REPORT",
-                   help="run directories, or erosim validate reports (JSON), whose rows name theirs")
+    p.add_argument("paths", nargs="+", metavar="RUN|REPORT|ENSEMBLE",
+                   help="run directories, erosim validate reports (JSON), whose rows name theirs, or ensemble "
+                        "directories (plan.json), whose members are runs")
     p.add_argument("--json", action="store_true", help="one JSON object per run instead of a line")
     p.add_argument("--all", action="store_true",
                    help="a line for every run of an ensemble (default: only those neither finished nor waiting)")
 
 
+def is_ensemble(path: Path) -> bool:
+    """An ensemble directory: plan.json and member-NNNN run directories, no run of its own."""
+    return path.is_dir() and (path / "plan.json").is_file() and not (path / "in.lammps").is_file()
+
+
 def runs_of(path: Path) -> list[tuple[str, Path | None, str | None]]:
     """(label, run directory or None, note) for a run directory, each member of an ensemble
-    directory (plan.json, member-NNNN) or each row of a validate report."""
-    if path.is_dir() and not (path / "in.lammps").is_file() and (path / "plan.json").is_file():
+    directory or each row of a validate report."""
+    if is_ensemble(path):
         members = sorted(p for p in path.glob("member-[0-9]*") if p.is_dir())
         return [(p.name, p, None) if (p / "in.lammps").is_file() else (p.name, None, "not prepared")
                 for p in members]
@@ -41,8 +48,7 @@ def runs_of(path: Path) -> list[tuple[str, Path | None, str | None]]:
         run_dir = row.get("run_dir")
         if run_dir and (Path(run_dir) / "in.lammps").is_file():
             # a row the report records as failed says so beside what its files say
-            failed = row.get("error") and not str(row["error"]).startswith("not run")
-            out.append((label, Path(run_dir), f"the report: {row['error'][:160]}" if failed else None))
+            out.append((label, Path(run_dir), f"the report: {row['error'][:160]}" if stopped_part_way(row) else None))
         else:
             out.append((label, None, row.get("error") or ("done" if row.get("depth_um") is not None else "no run")))
     return out
@@ -55,7 +61,7 @@ QUIET_STATES = ("finished", "not started")
 def main(args) -> int:
     for path in map(Path, args.paths):
         entries = runs_of(path)
-        ensemble = path.is_dir() and (path / "plan.json").is_file() and not (path / "in.lammps").is_file()
+        ensemble = is_ensemble(path)
         counts: dict[str, int] = {}
         for label, run_dir, note in entries:
             progress = None if run_dir is None else run_progress(run_dir)

@@ -13,7 +13,8 @@ import typing
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.validation_report import MODEL_SETTINGS, mape, model_setting, percent_error, rim_asymmetry_percent
+from ..analysis.validation_report import (MODEL_SETTINGS, mape, model_setting, percent_error, rim_asymmetry_percent,
+                                         stopped_part_way)
 from ..number_lists import parse_number_list
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, FINE_DEPTH_SCALES, RhomboidImpact
 from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
@@ -301,7 +302,7 @@ def main(args) -> int:
     to_run = {int(c["point"]) for c in todo}
     if getattr(args, "reanalyze", False):
         # the earlier report's stopped rows that do not run again: measured anew at their last frame
-        unfinished = {point: (with_last_frame(row) if point not in to_run and stopped(row) else row)
+        unfinished = {point: (with_last_frame(row) if point not in to_run and stopped_part_way(row) else row)
                       for point, row in unfinished.items()}
 
     def assemble(pending: str) -> dict:
@@ -459,11 +460,6 @@ def failed_row(case: dict, run_dir: Path, exc: Exception) -> dict:
     quantity None (so MAPE and counts skip it)."""
     return {"point": int(case["point"]), **{k: None for k in ROW_KEYS}, "error": str(exc) or type(exc).__name__,
             "run_dir": None if run_dir is None else str(run_dir)}
-
-
-def stopped(row: dict) -> bool:
-    """A failed row whose run was started and stopped (not one still running or never run)."""
-    return bool(row.get("error") and row.get("run_dir") and not str(row["error"]).startswith("not run"))
 
 
 def with_last_frame(row: dict) -> dict:
