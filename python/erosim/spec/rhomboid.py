@@ -152,10 +152,12 @@ class RhomboidImpact(TargetPhysics):
         return math.sqrt(ke / hardness)
 
     def expected_duration_s(self) -> float:
-        """Rough length of the impact, for progress bars only: six crater scales of travel at the
-        normal speed (decelerating into the crater and leaving it), at most max_time_s."""
+        """Rough length of the impact, for progress bars only: two crater scales of travel at the
+        normal speed, at most max_time_s.  The finished rows of the validation ran 1.6-1.9 of
+        them at normal incidence and 2-3.5 oblique (a sliding contact: row 7 much longer); six,
+        the factor before, left the bar at a third when the impact ended."""
         vn = self.speed_mps * math.sin(math.radians(self.alpha_deg))
-        return min(self.max_time_s, 6.0 * self.crater_scale() / vn)
+        return min(self.max_time_s, 2.0 * self.crater_scale() / vn)
 
     def rest_time_s(self) -> float:
         """How long an erodent in contact must keep less than rest_fraction of its launch energy to
