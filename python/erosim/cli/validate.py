@@ -537,6 +537,8 @@ def _print(report: dict, output) -> None:
                       f"{'still in contact' if lf['erodent_in_contact'] else 'free'}): depth {lf['depth_um']:.0f} um, "
                       f"lip {'-' if lf['lip_um'] is None else round(lf['lip_um'])} um, {lf['mechanism']}; "
                       "not in the MAPE")
+            elif lf.get("error"):
+                print(f"  {lf['error']}")
             continue
         print(f"point {r['point']}: depth {r['depth_um']:.0f} um (measured {r['measured_depth_um']}), lip "
               f"{r['lip_um'] if r['lip_um'] is None else round(r['lip_um'])} um (measured {r['measured_lip_um']}), "
