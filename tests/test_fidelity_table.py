@@ -220,3 +220,18 @@ def test_a_records_notes_are_its_paragraphs_or_one_paragraph(tmp_path, cases, no
     way the paragraph comes out whole (a string was once spread one letter a line)."""
     text, _ = _validation_markdown(tmp_path, cases, {**SPH, "notes": notes}, "noted")
     assert "## Notes\n\nRow 6 ran on a graded target.\n" in text
+
+
+def test_a_row_stopped_part_way_shows_its_last_dump_in_brackets_and_stays_out_of_the_means(tmp_path, cases):
+    """Row 6 of the SPH rung stopped at 101.5 us, where it read 250 um deep (+25 %) and a
+    150 um lip (-25 %): the depth and lip tables show that in brackets; the summary counts the
+    rung's two finished rows only (depth +10 and +50 %: 30 %)."""
+    stopped = json.loads(json.dumps(SPH))
+    stopped["rows"][1] = {"point": 6, "depth_um": None, "lip_um": None, "mechanism": None, "tumbling": None,
+                          "cpu_s": None, "error": "LAMMPS failed: ERROR: fix sph/solid/energy_guard ...",
+                          "measured_depth_um": 200.0, "measured_lip_um": 200.0, "measured_mechanism": "pile-up",
+                          "last_frame": {"frame_time_us": 101.5, "depth_um": 250.0, "lip_um": 150.0}}
+    text = _fidelity_table(tmp_path, cases, [stopped])
+    assert "| 6 | 200 | 260 (30) | [250 (25) at 102 us] |" in text
+    assert "| 6 | 200 | 100 (-50) | [150 (-25) at 102 us] |" in text
+    assert "| SPH 2D, 40 um | 2 | 30.0 |" in text

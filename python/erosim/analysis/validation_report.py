@@ -161,6 +161,11 @@ def stopped_part_way(row: dict) -> bool:
     return bool(row.get("error") and row.get("run_dir") and not str(row["error"]).startswith("not run"))
 
 
+def stopped_figures(row: dict) -> bool:
+    """A failed row that carries its last dump's figures (erosim validate's ``last_frame``)."""
+    return bool(row.get("last_frame")) and "error" not in row["last_frame"]
+
+
 def stop_cause(reason: str | None) -> str:
     """The stop reason shortened for a table cell: the guard's name and what it saw."""
     if not reason:
@@ -172,7 +177,7 @@ def stop_cause(reason: str | None) -> str:
 def stopped_lines(rows: list[dict]) -> list[str]:
     """The rows a guard, a fault or a kill stopped part way, as they stood at their last dump
     (erosim validate's ``last_frame``); none where every row finished."""
-    stopped = [r for r in rows if r.get("last_frame") and "error" not in r["last_frame"]]
+    stopped = [r for r in rows if stopped_figures(r)]
     if not stopped:
         return []
     lines = ["## Rows stopped before their end", "",

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.validation_report import (MODEL_SETTINGS, mape, model_setting, percent_error, rim_asymmetry_percent,
-                                         stopped_part_way)
+                                         stopped_figures, stopped_part_way)
 from ..number_lists import parse_number_list
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, FINE_DEPTH_SCALES, RhomboidImpact
 from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
@@ -482,7 +482,7 @@ def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
             meas, pred = case["measured_" + m], row[m]
             row["measured_" + m] = meas
             row["error_percent_" + m] = percent_error(pred, meas)
-            if row.get("last_frame") and "error" not in row["last_frame"]:
+            if stopped_figures(row):
                 row["last_frame"]["error_percent_" + m] = percent_error(row["last_frame"].get(m), meas)
         row["measured_mechanism"] = case["measured_mechanism"]
         row["rim_asymmetry_percent"] = rim_asymmetry_percent(row, case)
@@ -491,8 +491,7 @@ def _report(cases: list[dict], rows: list[dict], settings: dict) -> dict:
     asymmetry = [r["rim_asymmetry_percent"] for r in rows if r["rim_asymmetry_percent"] is not None]
     return {"rows": rows, "mape_percent": errors,
             # rows that stopped part way and were measured at their last dump, not in mape_percent
-            "stopped_rows_measured": [r["point"] for r in rows
-                                      if r.get("last_frame") and "error" not in r["last_frame"]],
+            "stopped_rows_measured": [r["point"] for r in rows if stopped_figures(r)],
             "rim_asymmetry_percent_mean": float(sum(asymmetry) / len(asymmetry)) if asymmetry else None,
             "mechanisms_right": sum(r["mechanism"] == r["measured_mechanism"] for r in mech),
             "mechanisms_total": len(mech), "settings": settings}
