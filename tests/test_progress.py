@@ -89,6 +89,8 @@ def test_a_process_named_lmp_working_in_the_directory_makes_it_running(tmp_path)
     d = _run_dir(tmp_path, ROWS)
     assert not lammps_running_in(d)
     proc = subprocess.Popen(["bash", "-c", "exec -a lmp sleep 30"], cwd=d)
+    # the wheel's `lmp` is a Python wrapper that waits (sleeps) for the binary it launched
+    wrapper = subprocess.Popen(["bash", "-c", "exec -a lmp sleep 30"], cwd=d)
     try:
         for _ in range(50):                       # until exec has replaced bash
             if lammps_running_in(d):
@@ -110,8 +112,9 @@ def test_a_process_named_lmp_working_in_the_directory_makes_it_running(tmp_path)
             time.sleep(0.05)
         assert run_progress(d).state == "stalled"
     finally:
-        proc.kill()
-        proc.wait()
+        for p in (proc, wrapper):
+            p.kill()
+            p.wait()
 
 
 def test_the_command_reads_a_validate_report_row_by_row(tmp_path, capsys):

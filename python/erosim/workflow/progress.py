@@ -28,7 +28,7 @@ STATES = {
     "stopped": "a guard or a fault stopped it (its ERROR line)",
     "running": "a LAMMPS process of this machine runs in it and its log grows",
     "stalled": "a LAMMPS process of this machine runs in it, but its log has not grown for a while",
-    "paused": "its LAMMPS processes on this machine are stopped (SIGSTOP, a suspended job); SIGCONT resumes them",
+    "paused": "a LAMMPS process of this machine working in it is stopped (SIGSTOP, a suspended job); SIGCONT resumes them",
     "not running here": "no LAMMPS process of this machine runs in it, its log grew lately: it runs on "
                         "another node, or was killed just now",
     "silent": "no process here and no output for a while: killed, or its node lost",
@@ -138,7 +138,8 @@ def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
     elif not logs:
         state = "not started"
     elif processes := lammps_processes_in(run_dir):
-        if all(letter in "Tt" for letter in processes):
+        # one stopped rank holds the whole run; the wheel's lmp wrapper only sleeps beside it
+        if any(letter in "Tt" for letter in processes):
             state = "paused"                  # SIGSTOP, or a job suspended by its scheduler
         else:
             state = "running" if silent < SILENT_AFTER_S else "stalled"
