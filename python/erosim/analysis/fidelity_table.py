@@ -155,7 +155,7 @@ def markdown(reports: list[dict], sources: list[str], cases_csv: str | Path, out
     labels = [s["label"] for s in summaries]
     by_point = [{r["point"]: r for r in rep["rows"] if not r.get("error")} for rep in reports]
     # rows stopped part way, measured at their last dump (erosim validate's last_frame)
-    stopped = [{r["point"]: r["last_frame"] for r in rep["rows"] if r.get("error") and stopped_figures(r)}
+    stopped = [{r["point"]: r["last_frame"] for r in rep["rows"] if stopped_figures(r)}
                for rep in reports]
     points = sorted(set().union(*by_point))
     shown = sorted(set(points).union(*stopped))          # the per-row tables: stopped rows too

@@ -155,6 +155,11 @@ def rim_lines(rows: list[dict], reference: dict) -> list[str]:
     return lines + [""]
 
 
+def reported_lip(lip_um: float | None) -> float | None:
+    """The lip height a report row carries: None where nothing piled up (a lip of 0)."""
+    return lip_um if lip_um is not None and lip_um > 0 else None
+
+
 def stopped_part_way(row: dict) -> bool:
     """A failed row of a validate report whose run was started and stopped (a guard, a fault, a
     kill), not one still running or never run (their errors begin "not run")."""
@@ -163,7 +168,7 @@ def stopped_part_way(row: dict) -> bool:
 
 def stopped_figures(row: dict) -> bool:
     """A failed row that carries its last dump's figures (erosim validate's ``last_frame``)."""
-    return bool(row.get("last_frame")) and "error" not in row["last_frame"]
+    return bool(row.get("error") and row.get("last_frame")) and "error" not in row["last_frame"]
 
 
 def stop_cause(reason: str | None) -> str:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.validation_report import (MODEL_SETTINGS, mape, model_setting, percent_error, rim_asymmetry_percent,
-                                         stopped_figures, stopped_part_way)
+                                         reported_lip, stopped_figures, stopped_part_way)
 from ..number_lists import parse_number_list
 from ..spec.rhomboid import DEFAULT_LONG_DIAGONAL_M, FINE_DEPTH_SCALES, RhomboidImpact
 from ..spec.target_physics import DEFAULT_CONTACT_SURFACE, ContactSurface
@@ -236,7 +236,7 @@ def _analysed_row(run_dir: Path, case: dict, wall: float | None, nprocs: int, t0
     if wall is None:                      # a run analysed again: its wall time as the run recorded it
         marker = single_impact.finished_marker(run_dir)
         wall = json.loads(marker.read_text()).get("wall_seconds", 0.0) if marker.is_file() else 0.0
-    return {"point": int(case["point"]), "depth_um": s["depth_um"], "lip_um": s["lip_um"] if s["lip_um"] > 0 else None,
+    return {"point": int(case["point"]), "depth_um": s["depth_um"], "lip_um": reported_lip(s["lip_um"]),
             "lip_front_um": s.get("lip_front_um"), "lip_rear_um": s.get("lip_rear_um"),
             "crater_area_um2": s["crater_area_um2"], "crater_volume_mm3": s["crater_volume_mm3"],
             "rebound_speed_mps": s["rebound_speed_mps"], "rebound_angle_deg": s["rebound_angle_deg"],

@@ -30,3 +30,13 @@ def render_to(template: str, values: Mapping[str, object], path: str | Path) -> 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return write_text_atomic(path, render(template, values))
+
+
+def index_variable(script: str | Path, name: str) -> str | None:
+    """The value of ``variable NAME index VALUE`` in a rendered input, as written; None where
+    the script sets no such variable."""
+    for line in Path(script).read_text(errors="replace").splitlines():
+        words = line.split()
+        if words[:3] == ["variable", name, "index"] and len(words) == 4:
+            return words[3]
+    return None

@@ -15,6 +15,7 @@ import re
 from pathlib import Path
 
 from ..analysis.lammps_output import read_ave_time
+from ..inputs.render import index_variable
 
 CHECKPOINT_FILES = ("checkpoint.a.restart", "checkpoint.b.restart")
 # LAMMPS's MAGIC_STRING with its terminating NUL, at the start and (revision >= 1) the end of a restart
@@ -75,11 +76,8 @@ def discard_resumed_parts(run_dir: Path) -> None:
 
 def checkpoint_steps(run_dir: Path) -> int:
     """The steps between checkpoints that in.lammps was rendered with (0: none)."""
-    for line in (Path(run_dir) / "in.lammps").read_text().splitlines():
-        words = line.split()
-        if words[:3] == ["variable", "CHECKPOINT", "index"] and len(words) == 4:
-            return int(words[3])
-    return 0
+    value = index_variable(Path(run_dir) / "in.lammps", "CHECKPOINT")
+    return 0 if value is None else int(value)
 
 
 def initial_total_energy(run_dir: Path) -> float:

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..analysis.dumps import DumpFormatError, DumpFrame, dump_series, read_frame
 from ..analysis.energy import energy_columns
+from ..analysis.validation_report import reported_lip
 from ..analysis.erodents import TRAJECTORY_COLUMNS, read_trajectories, trajectory_files
 from ..atomic import write_text_atomic
 from .rundir import write_json_atomic
@@ -198,8 +199,7 @@ def partial_figures(run_dir: Path | str | None) -> dict | None:
     record = summary["last_frame"]
     if not record["erodent_has_struck"]:
         return _before_strike(record)
-    lip = summary.get("lip_um")
     figures = {k: summary.get(k) for k in PARTIAL_KEYS}
-    figures["lip_um"] = lip if lip and lip > 0 else None      # as a finished row: no pile-up, no lip
+    figures["lip_um"] = reported_lip(summary.get("lip_um"))    # as a finished row reports it
     return {**{k: record[k] for k in RECORD_KEYS}, **figures,
             "summary": str(run_dir / LAST_FRAME_DIR / "summary.json")}

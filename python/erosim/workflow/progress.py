@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..analysis.lammps_output import read_thermo
+from ..inputs.render import index_variable
 from . import checkpoint
 from .last_frame import stop_reason
 
@@ -60,20 +61,12 @@ class RunProgress:
 
 
 def _variable(in_lammps: Path, name: str) -> float | None:
-    """The value of ``variable NAME index VALUE`` in a rendered input, None where it has none."""
-    for line in in_lammps.read_text(errors="replace").splitlines():
-        words = line.split()
-        if words[:3] == ["variable", name, "index"] and len(words) == 4:
-            try:
-                return float(words[3])
-            except ValueError:
-                return None
-    return None
-
-
-def _part_logs(run_dir: Path) -> list[Path]:
-    """The logs of the run's parts, in order: in.lammps's, then each resumed part's."""
-    return [run_dir / "log.lammps"] + [run_dir / f"log.in.resume_{k}.lammps" for k in checkpoint.resumed_parts(run_dir)]
+    """A number the rendered input sets (``variable NAME index VALUE``), None where it sets none."""
+    value = index_variable(in_lammps, name)
+    try:
+        return None if value is None else float(value)
+    except ValueError:
+        return None
 
 
 def lammps_processes_in(run_dir: Path) -> list[str]:
@@ -104,13 +97,13 @@ def _last(table: dict, name: str) -> float | None:
 
 def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
     """The state of the run in run_dir (module docstring); now: the clock to age files by."""
-    from .single_impact import lammps_finished
+    from .single_impact import lammps_finished, part_logs
 
     run_dir = Path(run_dir)
     if not (run_dir / "in.lammps").is_file():
         raise FileNotFoundError(f"{run_dir}: no in.lammps; not an erosim run directory")
     now = time.time() if now is None else now
-    logs = [log for log in _part_logs(run_dir) if log.is_file()]
+    logs = [log for log in part_logs(run_dir) if log.is_file()]
     tables = [t for log in logs for t in read_thermo(log)[-1:]]   # each part's run command
     latest = tables[-1] if tables else {}
     t_max = _variable(run_dir / "in.lammps", "TMAX")

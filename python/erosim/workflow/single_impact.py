@@ -192,7 +192,7 @@ def _log_of(script: str) -> str:
     return "log.lammps" if script == "in.lammps" else f"log.{Path(script).stem}.lammps"
 
 
-def _part_logs(run_dir: Path) -> list[Path]:
+def part_logs(run_dir: Path) -> list[Path]:
     """The logs of the run's parts, in order: in.lammps's, then each resumed part's."""
     scripts = ["in.lammps"] + [f"in.resume_{k}.lammps" for k in checkpoint.resumed_parts(run_dir)]
     return [Path(run_dir) / _log_of(s) for s in scripts]
@@ -215,7 +215,7 @@ def _killed_part_cpu(run_dir: Path, script: str, next_script: str) -> float | No
 def memory_mb(run_dir: Path) -> float | None:
     """The largest memory LAMMPS reported over the run's parts (lammps_output.memory_mb), None
     when no log has the line."""
-    found = [memory_mb_of(log) for log in _part_logs(run_dir) if log.is_file()]
+    found = [memory_mb_of(log) for log in part_logs(run_dir) if log.is_file()]
     found = [m for m in found if m is not None]
     return max(found) if found else None
 
@@ -224,7 +224,7 @@ def rest_time_s(run_dir: Path) -> float | None:
     """When the erodent came to rest in contact (fix erodent at_rest) over the run's parts, in s;
     None where it did not (it left, or the run met its time limit)."""
     found = {}
-    for log in _part_logs(run_dir):
+    for log in part_logs(run_dir):
         found.update(erodents_at_rest(log))
     return found[min(found)][1] if found else None
 
