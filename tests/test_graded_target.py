@@ -118,7 +118,7 @@ def test_a_sequence_scene_refuses_a_graded_target_by_name():
     from erosim.spec.scene import parse_scene
 
     text = datafiles.TINY_SEQUENCE.read_text().replace("spacing_um = 60", "spacing_um = 60\ncoarse_factor = 2")
-    with pytest.raises(ValueError, match="target.coarse_factor.*rhomboid_2d only"):
+    with pytest.raises(ValueError, match="target.coarse_factor.*rhomboid_2d and the isolated impacts of sample_3d only"):
         parse_scene(text)
 
 

@@ -12,10 +12,17 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from ..samples.geometry import quat_matrix
+from .graded import ABSORBING_ROWS_BELOW, HELD_ROWS_BELOW, fine_band_depth
 from .target_physics import TargetPhysics
+
+# depth of a graded target's fine band, in crater scales: half the automatic target's depth
+# (docs/scenes.md, graded targets)
+ISOLATED_FINE_DEPTH_SCALES = 3.0
+# the automatic target's depth, in crater scales (target_size): the deepest band there is
+ISOLATED_MAX_DEPTH_SCALES = 6.0
 
 
 class Piece(BaseModel):
@@ -80,6 +87,12 @@ class IsolatedImpact(TargetPhysics):
     target_material: str = Field("al6061_t6", pattern=r"^[A-Za-z0-9_]{1,64}$")
     spacing_m: float = Field(5e-6, gt=0.0, le=1e-3)
     target_size_m: tuple[float, float, float] | None = Field(None, description="None: sized automatically")
+    coarse_factor: Literal[1, 2] = Field(
+        1, description="1: one spacing throughout; 2: a graded target, a band of spacing_m at the surface "
+                       "(fine_depth_scales crater scales deep, the whole width) above particles twice as far apart "
+                       "(docs/scenes.md, graded targets)")
+    fine_depth_scales: float = Field(ISOLATED_FINE_DEPTH_SCALES, ge=1.0, le=ISOLATED_MAX_DEPTH_SCALES,
+                                     description="graded target: depth of its fine band in crater scales")
     boundary: Literal["absorbing", "held"] = Field(
         "absorbing", description="sides and bottom: non-reflecting viscous-spring boundary, or a held (rigid) base")
     max_time_s: float = Field(2e-6, gt=0.0, le=1.0)
@@ -101,6 +114,22 @@ class IsolatedImpact(TargetPhysics):
     @classmethod
     def _size(cls, s):
         return check_lengths(s, "target_size_m", "three")
+
+    @model_validator(mode="after")
+    def _band_needs_grading(self):
+        if self.fine_depth_scales != ISOLATED_FINE_DEPTH_SCALES and self.coarse_factor == 1:
+            raise ValueError(f"fine_depth_scales = {self.fine_depth_scales} applies to a graded target only "
+                             "(coarse_factor 2)")
+        return self
+
+    @property
+    def graded(self) -> bool:
+        """A graded target: the fine band at the surface, coarser particles below it."""
+        return self.coarse_factor != 1
+
+    @property
+    def coarse_spacing_m(self) -> float:
+        return self.coarse_factor * self.spacing_m
 
     # -- geometry -----------------------------------------------------------------------------
     def lab_vertices_m(self) -> list[np.ndarray]:
@@ -138,8 +167,9 @@ class IsolatedImpact(TargetPhysics):
         crater scales (the plastic zone), plus along x the sweep over the surface (two crater
         scales of travel per unit cot(alpha)); depth six crater scales plus three spacings.
         Whole, even numbers of spacings across so the lattice is symmetric about the impact
-        point."""
-        dx = self.spacing_m
+        point; a graded target's sizes are whole numbers of its coarse spacing, so both lattices
+        are."""
+        dx = self.coarse_spacing_m
         if self.target_size_m is not None:
             sx, sy, sz = self.target_size_m
         else:
@@ -148,12 +178,26 @@ class IsolatedImpact(TargetPhysics):
             across = max(size, 12.0 * ell)
             sx = across + 2.0 * ell * cot
             sy = across
-            sz = 6.0 * ell + 3.0 * dx
+            sz = ISOLATED_MAX_DEPTH_SCALES * ell + 3.0 * self.spacing_m
+            if self.graded:
+                # deep enough for the band and the coarse rows below it (a small particle's band
+                # of four coarse spacings can outgrow six crater scales)
+                band = fine_band_depth(self.fine_depth_scales, ell, dx, math.inf)
+                sz = max(sz, band + ABSORBING_ROWS_BELOW * dx)
 
         def even(length):
             return 2.0 * dx * math.ceil(0.5 * length / dx - 1e-9)
 
         return even(sx), even(sy), dx * math.ceil(sz / dx - 1e-9)
+
+    def fine_depth(self) -> float:
+        """Depth of the fine band of a graded target (the whole depth when uniform):
+        fine_depth_scales crater scales in whole coarse spacings (spec.graded.fine_band_depth)."""
+        depth = self.target_size()[2]
+        if not self.graded:
+            return depth
+        return fine_band_depth(self.fine_depth_scales, self.crater_scale(), self.coarse_spacing_m, depth,
+                               "target_size_m", ABSORBING_ROWS_BELOW if self.boundary == "absorbing" else HELD_ROWS_BELOW)
 
     def lowest_vertex_m(self) -> np.ndarray:
         """The lowest vertex at launch, in the lab frame relative to the centroid: where the
@@ -193,7 +237,7 @@ class IsolatedImpact(TargetPhysics):
         lx, ly, lz = self.target_size()
         vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
-                "DX": self.spacing_m, "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
+                "DX": self.spacing_m, "DXC": self.coarse_spacing_m, "ZF": self.fine_depth(), "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
                 "MU": self.friction, "SURFACE": self.contact_surface,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
                 "REST": self.rest_fraction, "TREST": self.rest_time_s(),

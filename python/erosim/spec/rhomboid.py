@@ -9,6 +9,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .graded import fine_band_depth
 from .target_physics import DEFAULT_KERNEL, Kernel, TargetPhysics
 DATA = Path(__file__).resolve().parents[3] / "data"
 RHOMBOID_CASES = DATA / "rhomboid_impacts_al6061.csv"
@@ -102,13 +103,7 @@ class RhomboidImpact(TargetPhysics):
         depth = self.target_size()[1]
         if not self.graded:
             return depth
-        dxc = self.coarse_spacing_m
-        fine = dxc * max(4, math.ceil(self.fine_depth_scales * self.crater_scale() / dxc - 1e-9))
-        if fine > depth - 2.0 * dxc + 1e-12:
-            raise ValueError(f"fine_depth_scales = {self.fine_depth_scales}: a fine band {fine:.6g} m deep leaves less "
-                             f"than two coarse spacings of the target's depth {depth:.6g} m; make it smaller or the "
-                             "target deeper (target_depth_m)")
-        return fine
+        return fine_band_depth(self.fine_depth_scales, self.crater_scale(), self.coarse_spacing_m, depth)
 
     @property
     def whole_thickness(self) -> bool:

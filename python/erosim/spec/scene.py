@@ -13,6 +13,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..inputs.textfile import read_user_text
+from .isolated import ISOLATED_FINE_DEPTH_SCALES, ISOLATED_MAX_DEPTH_SCALES
 from .rhomboid import FINE_DEPTH_SCALES, RhomboidImpact
 from .target_physics import DEFAULT_CONTACT_SURFACE, DEFAULT_KERNEL, ContactSurface, Kernel
 
@@ -46,10 +47,18 @@ class Target(_Section):
     boundary: Literal["held", "absorbing"] | None = Field(
         None, description="sides and bottom: held (rigid base) or absorbing (non-reflecting viscous-spring); "
                           "default held for rhomboid_2d, absorbing for sample_3d")
-    coarse_factor: Literal[1, 2] = Field(1, description="2: a graded rhomboid_2d target, the spacing in a band at the "
-                                                        "surface and twice it below (docs/scenes.md)")
-    fine_depth_scales: float = Field(FINE_DEPTH_SCALES, ge=1.0, le=16.0,
-                                     description="graded target: the fine band's depth in crater scales")
+    coarse_factor: Literal[1, 2] = Field(1, description="2: a graded target (rhomboid_2d, or sample_3d's isolated "
+                                                        "impacts), the spacing in a band at the surface and twice it "
+                                                        "below (docs/scenes.md)")
+    fine_depth_scales: float | None = Field(None, ge=1.0, le=16.0,
+                                            description="graded target: the fine band's depth in crater scales; "
+                                                        f"None: {FINE_DEPTH_SCALES:g} (rhomboid_2d), "
+                                                        f"{ISOLATED_FINE_DEPTH_SCALES:g} (sample_3d)")
+
+    def band(self) -> dict:
+        """The graded target's settings for a spec (its own default band when none is given)."""
+        return {"coarse_factor": self.coarse_factor,
+                **({} if self.fine_depth_scales is None else {"fine_depth_scales": self.fine_depth_scales})}
 
 
 class Physics(_Section):
@@ -177,7 +186,7 @@ class Scene(_Section):
             materials_file=None if t.materials_file is None else str(Path(t.materials_file).resolve()),
             target_width_m=None if t.width_um is None else 1e-6 * t.width_um,
             target_depth_m=None if t.depth_um is None else 1e-6 * t.depth_um, boundary=t.boundary or "held",
-            coarse_factor=t.coarse_factor, fine_depth_scales=t.fine_depth_scales,
+            **t.band(),
             friction=self.contact.friction, contact_surface=self.contact.surface, rate_model=p.rate_model,
             thermal_softening=p.thermal_softening, damage=p.damage, viscosity_alpha=p.viscosity_alpha,
             viscosity_beta=p.viscosity_beta, artificial_stress=p.artificial_stress, kernel=p.kernel,
@@ -193,9 +202,16 @@ def _check_kind(scene: Scene) -> None:
         raise ValueError("a [sequence] table needs scene.kind = \"sequence_2d\"")
     if scene.sample is not None and kind != "sample_3d":
         raise ValueError("a [sample] table needs scene.kind = \"sample_3d\"")
-    if kind != "rhomboid_2d" and (scene.target.coarse_factor != 1 or scene.target.fine_depth_scales != FINE_DEPTH_SCALES):
+    graded = scene.target.coarse_factor != 1 or scene.target.fine_depth_scales is not None
+    isolated_sample = kind == "sample_3d" and (scene.sample is None or scene.sample.isolated)
+    if graded and kind != "rhomboid_2d" and not isolated_sample:
         raise ValueError(f"target.coarse_factor and target.fine_depth_scales (a graded target) are available for "
-                         f"scene.kind rhomboid_2d only (got {kind}); remove them")
+                         f"scene.kind rhomboid_2d and the isolated impacts of sample_3d only (got {kind}"
+                         f"{', sample.isolated = false' if kind == 'sample_3d' else ''}); remove them")
+    band = scene.target.fine_depth_scales
+    if kind == "sample_3d" and band is not None and band > ISOLATED_MAX_DEPTH_SCALES:
+        raise ValueError(f"target.fine_depth_scales = {band:g}: an isolated impact's target is "
+                         f"{ISOLATED_MAX_DEPTH_SCALES:g} crater scales deep; allowed [1, {ISOLATED_MAX_DEPTH_SCALES:g}]")
     if kind == "sequence_2d" and scene.target.boundary == "absorbing":
         raise ValueError("target.boundary = \"absorbing\" is not available for scene.kind sequence_2d yet "
                          "(allowed: held)")

@@ -17,7 +17,7 @@ from ..analysis.dumps import read_dump, read_table
 from ..analysis.energy import max_drift_percent
 from ..analysis.lammps_output import erodents_at_rest, read_ave_time
 from ..analysis.mechanism import crater_mechanism, cutting_fraction
-from ..analysis.removal import detached, held_base_ids, initial_bonds
+from ..analysis.removal import anchor_ids, detached, initial_bonds
 from ..analysis.store import write_results
 from ..analysis.surface import height_map, isolated_crater_metrics_3d, scan_limits, top_face_edges
 from ..analysis.tumbling import tumbling
@@ -74,7 +74,9 @@ def analyze(run_dir: Path) -> dict:
     initial = read_dump(run_dir / "target_initial.dump")     # complete, or TornDump naming the file
     final = read_dump(run_dir / "target_final.dump")
     traj = read_table(run_dir / "erodent.txt")
-    base_ids = held_base_ids(initial[:, 0].astype(int), initial[:, 4], dx)
+    # the held or absorbing base, and in a graded target everything below its fine band's two
+    # lowest layers (the removal's links are sized by the fine spacing)
+    base_ids = anchor_ids(initial[:, 0].astype(int), initial[:, 4], dx, spec.fine_depth() if spec.graded else None)
     removed, labels = detached(final[:, 2:5], final[:, 10], np.isin(final[:, 0].astype(int), base_ids), dx,
                                ids=final[:, 0], bonds=initial_bonds(initial[:, 0], initial[:, 2:5], dx))
     original = float(initial[:, 4].max() + 0.5 * dx)
@@ -118,6 +120,7 @@ def analyze(run_dir: Path) -> dict:
         "failed_particles": int((final[:, 10] >= 1.0).sum()),
         "particles": int(len(final)),
         "spacing_um": 1e6 * dx,
+        "coarse_factor": spec.coarse_factor,
         "target_size_um": [1e6 * s for s in spec.target_size()],
         # embedded: the run ended with the particle in contact and almost still (fix erodent at_rest)
         "erodent_at_rest": bool(erodents_at_rest(run_dir / "log.lammps")),

@@ -67,7 +67,7 @@ def member_specs(scene: Scene, sample: dict) -> list[IsolatedImpact]:
                 particle_id=rec["id"], pieces=pieces, orientation_quaternion=tuple(rec["orientation_quaternion"]),
                 erodent_density=density, speed_mps=float(speed), alpha_deg=s.alpha_deg,
                 target_material=t.material, spacing_m=1e-6 * t.spacing_um, boundary=t.boundary or "absorbing",
-                friction=scene.contact.friction, contact_surface=scene.contact.surface,
+                **t.band(), friction=scene.contact.friction, contact_surface=scene.contact.surface,
                 rate_model=p.rate_model, thermal_softening=p.thermal_softening, damage=p.damage,
                 viscosity_alpha=p.viscosity_alpha, viscosity_beta=p.viscosity_beta, cfl=scene.run.cfl,
                 max_time_s=1e-6 * s.max_time_us, rest_fraction=scene.run.rest_fraction, dump_every=s.dump_every))
