@@ -115,6 +115,15 @@ def test_records_of_two_shares_of_one_sample_join_and_another_sample_is_refused(
     (tmp_path / "other.json").write_text(json.dumps(other))
     assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(tmp_path / "other.json")]) == 2
     assert "seed = 8, this sample's is 7" in capsys.readouterr().err
+    # a share on a graded target is another model of the sample; a record from before the
+    # grading was kept (no coarse_factor) is a uniform one and joins
+    graded = {**json.loads(rec_b.with_suffix(".json").read_text()), "coarse_factor": 2, "fine_depth_scales": 3.0}
+    (tmp_path / "graded.json").write_text(json.dumps(graded))
+    assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(tmp_path / "graded.json")]) == 2
+    assert "coarse_factor = 2, this sample's is 1" in capsys.readouterr().err
+    older = {k: v for k, v in graded.items() if k not in ("coarse_factor", "fine_depth_scales")}
+    (tmp_path / "older.json").write_text(json.dumps(older))
+    assert cli(["report", "sample", str(a), "-o", str(out), "--join", str(tmp_path / "older.json")]) == 0
 
 
 def test_the_record_says_how_well_its_means_are_known(tmp_path, capsys):

@@ -60,7 +60,7 @@ def test_the_order_of_the_records_does_not_matter(tmp_path):
 
 @pytest.mark.parametrize("change, message", [
     (lambda r: r.update(seed=4), "seed = 4"),
-    (lambda r: r.update(spacing_um=10.0), "both records are at spacing 10.0 um"),
+    (lambda r: r.update(spacing_um=10.0), "both records are at spacing 10.0 um on 10 um targets"),
     (lambda r: r["member_figures"]["2"].update(particle_id=9), "member 2: particle 3 at 10 um, 9 at 5 um"),
     (lambda r: r["member_figures"]["3"].update(erodent_mass_kg=5e-12), "member 3: erodent mass"),
     (lambda r: r.update(member_figures={"4": r["member_figures"]["4"]}), "no member is done in both records"),
@@ -111,7 +111,8 @@ def test_several_samples_are_taken_together_with_an_exact_interval(tmp_path):
 
 @pytest.mark.parametrize("second, message", [
     (lambda: (_seed(COARSE, 3), _seed(FINE, 3)), r"seeds \[3, 3\]: each pair of records must be another sample"),
-    (lambda: (_seed(COARSE, 4), {**_seed(FINE, 4), "spacing_um": 2.5}), "pooled samples share both spacings"),
+    (lambda: (_seed(COARSE, 4), {**_seed(FINE, 4), "spacing_um": 2.5}),
+     "seed 4: 10 / 2.5 um at 30 deg, seed 3: 10 / 5 um at 30 deg; pooled samples share both targets"),
 ])
 def test_pooled_pairs_of_one_seed_or_other_spacings_are_refused(tmp_path, capsys, second, message):
     c2, f2 = second()
@@ -127,3 +128,24 @@ def test_an_odd_number_of_records_is_refused(tmp_path, capsys):
     paths = [_write(tmp_path, n, r) for n, r in (("c.json", COARSE), ("f.json", FINE), ("c4.json", _seed(COARSE, 4)))]
     assert cli(["report", "spacing", *map(str, paths), "-o", str(tmp_path / "o.md")]) != 0
     assert "pairs of them (COARSE FINE COARSE FINE ...) for several samples (got 3)" in capsys.readouterr().err
+
+
+def test_a_graded_and_a_uniform_record_at_one_spacing_compare_graded_first(tmp_path):
+    """The same members at 5 um on a graded target (coarse_factor 2) and on the uniform one: the
+    graded record is the "coarse" side whichever comes first, and the page names both targets;
+    two records on equal targets are refused."""
+    graded = {**FINE, "coarse_factor": 2, "scene": "s5g"}
+    older = {k: v for k, v in FINE.items() if k != "coarse_factor"}       # a record from before grading
+    assert coarse_and_fine(older, graded) == (graded, older)
+    cmp = compare(graded, older)
+    assert cmp["targets"] == {"coarse": "5 um graded", "fine": "5 um"}
+    assert cmp["median_ratio_fine_over_coarse"]["depth_um"] == {"median": pytest.approx(1.0), "n": 4}
+    out = tmp_path / "graded.md"
+    assert cli(["report", "spacing", str(_write(tmp_path, "u.json", older)), str(_write(tmp_path, "g.json", graded)),
+                "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "# The same impacts at 5 um graded / 5 um" in text
+    assert "`g.json` at 5 um graded and `u.json` at 5 um" in text
+    assert "- Median of 5 um over 5 um graded, member by member: crater depth 1.00 (of 4)" in text
+    with pytest.raises(ValueError, match="both records are at spacing 5.0 um on 5 um graded targets"):
+        coarse_and_fine(graded, {**graded, "scene": "other"})

@@ -151,7 +151,11 @@ def _figures(ensemble_dir: Path, plan: dict, own_ids: list[int], own_summaries: 
     scene = plan["scene"]
     own = {"scene": scene["scene"]["name"], "alpha_deg": scene["sample"]["alpha_deg"],
            "spacing_um": scene["target"]["spacing_um"], "seed": scene["sample"]["seed"],
-           "members_planned": len(plan["members"])}
+           "members_planned": len(plan["members"]),
+           # 2: the members' targets are graded (docs/scenes.md); records before grading: 1
+           "coarse_factor": scene["target"].get("coarse_factor", 1)}
+    # (plans written before sample scenes could be graded carry the 2D default band, 8)
+    own["fine_depth_scales"] = scene["target"].get("fine_depth_scales") if own["coarse_factor"] != 1 else None
     joined, joined_failed, joined_versions = joined_members(join or [], own, set(own_ids))
     rows = {**joined, **_member_figures_by_id(Path(ensemble_dir), own_ids, own_summaries)}
     ids = sorted(rows)
@@ -245,7 +249,9 @@ def turn_against_first_contact(rows: list[dict]) -> dict:
                                            if r.get("first_contact_x_um") is not None)}
 
 
-JOIN_KEYS = ("scene", "seed", "spacing_um", "alpha_deg", "members_planned")
+JOIN_KEYS = ("scene", "seed", "spacing_um", "alpha_deg", "members_planned", "coarse_factor", "fine_depth_scales")
+# what a record written before a key was kept had
+JOIN_DEFAULTS = {"coarse_factor": 1, "fine_depth_scales": None}
 
 
 def joined_members(records: list[Path], own: dict, done: set[int]) -> tuple[dict[int, dict], dict[str, str], set]:
@@ -263,8 +269,9 @@ def joined_members(records: list[Path], own: dict, done: set[int]) -> tuple[dict
         if "member_figures" not in rec:
             raise ValueError(f"--join {path}: the record keeps no member figures (written before they were kept)")
         for key in JOIN_KEYS:
-            if rec.get(key) != own.get(key):
-                raise ValueError(f"--join {path}: {key} = {rec.get(key)!r}, this sample's is {own.get(key)!r}; "
+            theirs, ours = rec.get(key, JOIN_DEFAULTS.get(key)), own.get(key, JOIN_DEFAULTS.get(key))
+            if theirs != ours:
+                raise ValueError(f"--join {path}: {key} = {theirs!r}, this sample's is {ours!r}; "
                                  "only shares of one sample join")
         for k, row in rec["member_figures"].items():
             if int(k) not in done and int(k) not in members:

@@ -1,6 +1,8 @@
-"""The members that two records of one sample share, run at two spacings, side by side: what a
-finer spacing changes impact by impact (crater depth and volume, lip, rebound, tumbling sense),
-where a whole sample at the finer spacing costs too much.  The records are those of
+"""The members that two records of one sample share, run at two spacings or at one spacing on a
+graded and a uniform target, side by side: what a finer spacing (or the grading) changes impact
+by impact (crater depth and volume, lip, rebound, tumbling sense), where a whole sample at the
+finer spacing costs too much.  "Coarse" is the coarser spacing, or the graded target; "fine" the
+finer spacing, or the uniform target, the reference.  The records are those of
 ``erosim report sample`` (their JSON keeps every member's figures).
 ``erosim report spacing COARSE.json FINE.json -o docs/NAME.md`` (the command reads and checks
 the two records); with several pairs, ``C1 F1 C2 F2 ...``, the samples' members are also taken
@@ -26,15 +28,30 @@ SAME_SAMPLE_KEYS = ("seed", "alpha_deg", "members_planned")
 MASS_RTOL = 1e-9
 
 
+def coarse_factor(record: dict) -> int:
+    """The record's target grading: 2 for a graded target, 1 (records before grading) uniform."""
+    return int(record.get("coarse_factor") or 1)
+
+
+def target_label(record: dict) -> str:
+    """The record's target in words: its spacing, and "graded" for a graded one."""
+    return f"{record['spacing_um']:g} um" + (" graded" if coarse_factor(record) != 1 else "")
+
+
 def coarse_and_fine(a: dict, b: dict, names: tuple[str, str] = ("first", "second")) -> tuple[dict, dict]:
-    """The two records ordered coarse then fine, after checking they are one sample at two spacings."""
+    """The two records ordered coarse then fine, after checking they are one sample on two
+    targets: at two spacings, the coarser first; at one spacing, the graded target (the cheaper)
+    first and the uniform one (the reference) second."""
     for key in SAME_SAMPLE_KEYS:
         if a.get(key) != b.get(key):
             raise ValueError(f"{names[0]}: {key} = {a.get(key)!r}, {names[1]}: {key} = {b.get(key)!r}; "
                              "only records of one sample compare")
     if a["spacing_um"] == b["spacing_um"]:
-        raise ValueError(f"both records are at spacing {a['spacing_um']} um: give one sample at two spacings "
-                         "(erosim report sample --join joins shares at one spacing)")
+        if coarse_factor(a) == coarse_factor(b):
+            raise ValueError(f"both records are at spacing {a['spacing_um']} um on {target_label(a)} targets: give "
+                             "one sample at two spacings, or on a graded and a uniform target (erosim report sample "
+                             "--join joins shares of one record)")
+        return (a, b) if coarse_factor(a) > coarse_factor(b) else (b, a)
     return (a, b) if a["spacing_um"] > b["spacing_um"] else (b, a)
 
 
@@ -44,12 +61,12 @@ def shared_members(coarse: dict, fine: dict) -> list[int]:
     for k in shared:
         c, f = coarse["member_figures"][str(k)], fine["member_figures"][str(k)]
         if c.get("particle_id") != f.get("particle_id"):
-            raise ValueError(f"member {k}: particle {c.get('particle_id')} at {coarse['spacing_um']:g} um, "
-                             f"{f.get('particle_id')} at {fine['spacing_um']:g} um: not one sample")
+            raise ValueError(f"member {k}: particle {c.get('particle_id')} at {target_label(coarse)}, "
+                             f"{f.get('particle_id')} at {target_label(fine)}: not one sample")
         mc, mf = c.get("erodent_mass_kg"), f.get("erodent_mass_kg")
         if mc is not None and mf is not None and not np.isclose(mc, mf, rtol=MASS_RTOL, atol=0.0):
-            raise ValueError(f"member {k}: erodent mass {mc} kg at {coarse['spacing_um']:g} um, {mf} kg at "
-                             f"{fine['spacing_um']:g} um: not the same particle")
+            raise ValueError(f"member {k}: erodent mass {mc} kg at {target_label(coarse)}, {mf} kg at "
+                             f"{target_label(fine)}: not the same particle")
     return shared
 
 
@@ -59,14 +76,15 @@ def compare(coarse: dict, fine: dict) -> dict:
     the members where the coarse figure is not zero."""
     shared = shared_members(coarse, fine)
     if not shared:
-        raise ValueError(f"no member is done in both records ({coarse['spacing_um']:g} and {fine['spacing_um']:g} um): "
-                         "run the same members at the second spacing (erosim run SCENE --members LIST)")
+        raise ValueError(f"no member is done in both records ({target_label(coarse)} and {target_label(fine)}): "
+                         "run the same members on the second target (erosim run SCENE --members LIST)")
     keep = [key for _, key in COMPARED] + ["tumbling", "rotation_during_impact_deg", "contact_episodes"]
     rows = [{"member": k, "particle_id": coarse["member_figures"][str(k)].get("particle_id"),
              "coarse": {key: coarse["member_figures"][str(k)].get(key) for key in keep},
              "fine": {key: fine["member_figures"][str(k)].get(key) for key in keep}} for k in shared]
     senses, ratios = _senses_moved(rows), _median_ratios(rows)
     return {"spacing_um": {"coarse": coarse["spacing_um"], "fine": fine["spacing_um"]},
+            "targets": {"coarse": target_label(coarse), "fine": target_label(fine)},
             "scenes": {"coarse": coarse.get("scene"), "fine": fine.get("scene")},
             "seed": coarse.get("seed"), "alpha_deg": coarse.get("alpha_deg"),
             "members": rows, "tumbling_moved": senses, "median_ratio_fine_over_coarse": ratios}
@@ -100,11 +118,10 @@ def pool(comparisons: list[dict]) -> dict:
     first = comparisons[0]
     seeds = [c["seed"] for c in comparisons]
     for c in comparisons[1:]:
-        if c["spacing_um"] != first["spacing_um"] or c["alpha_deg"] != first["alpha_deg"]:
-            raise ValueError(f"seed {c['seed']}: {c['spacing_um']['coarse']:g} / {c['spacing_um']['fine']:g} um at "
-                             f"{c['alpha_deg']:g} deg, seed {first['seed']}: {first['spacing_um']['coarse']:g} / "
-                             f"{first['spacing_um']['fine']:g} um at {first['alpha_deg']:g} deg; pooled samples "
-                             "share both spacings and the angle")
+        if c["targets"] != first["targets"] or c["alpha_deg"] != first["alpha_deg"]:
+            raise ValueError(f"seed {c['seed']}: {_head(c)} at {c['alpha_deg']:g} deg, seed {first['seed']}: "
+                             f"{_head(first)} at {first['alpha_deg']:g} deg; pooled samples share both targets "
+                             "and the angle")
     if len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds {seeds}: each pair of records must be another sample (seed); join shares of one "
                          "sample with erosim report sample --join")
@@ -117,7 +134,8 @@ def pool(comparisons: list[dict]) -> dict:
         ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="exact") if n else None
         changed[s] = {"members": n, "changed": k,
                       "interval_95": None if ci is None else [float(ci.low), float(ci.high)]}
-    return {"spacing_um": first["spacing_um"], "alpha_deg": first["alpha_deg"], "seeds": seeds,
+    return {"spacing_um": first["spacing_um"], "targets": first["targets"], "alpha_deg": first["alpha_deg"],
+            "seeds": seeds,
             "members": len(rows), "members_per_seed": {str(c["seed"]): len(c["members"]) for c in comparisons},
             "tumbling_moved": moved, "sense_changed": changed, "median_ratio_fine_over_coarse": _median_ratios(rows)}
 
@@ -125,7 +143,7 @@ def pool(comparisons: list[dict]) -> dict:
 def describe_senses(cmp: dict) -> str:
     """How many members kept their sense of tumbling at the finer spacing, in words; with a
     pooled comparison's counts, the share that changed and its 95 % interval."""
-    h, moved = cmp["spacing_um"], cmp["tumbling_moved"]
+    h, moved = cmp["targets"], cmp["tumbling_moved"]
     changed = cmp.get("sense_changed") or {}
     parts = []
     for s in SENSES:
@@ -136,7 +154,7 @@ def describe_senses(cmp: dict) -> str:
             share = ("" if not c or not c["changed"] else
                      f"; {100 * c['changed'] / n:.0f} % changed, 95 % interval {100 * c['interval_95'][0]:.0f}-"
                      f"{100 * c['interval_95'][1]:.0f} %")
-            parts.append(f"of the {n} {s} at {h['coarse']:g} um, {moved[s][s]} stay {s} at {h['fine']:g} um"
+            parts.append(f"of the {n} {s} at {h['coarse']}, {moved[s][s]} stay {s} at {h['fine']}"
                          + (f" ({', '.join(others)}{share})" if others else ""))
     return "; ".join(parts) + "."
 
@@ -173,9 +191,18 @@ def _table_lines(cmp: dict) -> list[str]:
     return lines + ["", f"- Tumbling: {describe_senses(cmp)}", _ratio_line(cmp)]
 
 
+def _head(cmp: dict) -> str:
+    """The two targets, "10 / 5 um" at two spacings or "10 um graded / 10 um"."""
+    h, spacing = cmp["targets"], cmp["spacing_um"]
+    both_uniform = not any(label.endswith(" graded") for label in h.values())
+    if both_uniform:
+        return f"{spacing['coarse']:g} / {spacing['fine']:g} um"
+    return f"{h['coarse']} / {h['fine']}"
+
+
 def _ratio_line(cmp: dict) -> str:
-    h, ratio = cmp["spacing_um"], cmp["median_ratio_fine_over_coarse"]
-    return (f"- Median of {h['fine']:g} um over {h['coarse']:g} um, member by member: " + "; ".join(
+    h, ratio = cmp["targets"], cmp["median_ratio_fine_over_coarse"]
+    return (f"- Median of {h['fine']} over {h['coarse']}, member by member: " + "; ".join(
         f"{label.split(' (')[0]} {ratio[key]['median']:.2f} (of {ratio[key]['n']})"
         for label, key in COMPARED if ratio[key]["median"] is not None) + ".")
 
@@ -188,14 +215,14 @@ def markdown(first: tuple[str, dict], second: tuple[str, dict], output: Path, ti
     each given as (file name, record)."""
     output = Path(output)
     cmp = _ordered(first, second)
-    h = cmp["spacing_um"]
+    h = cmp["targets"]
     write_json_atomic(output.with_suffix(".json"), cmp)
-    head = f"{h['coarse']:g} / {h['fine']:g} um"
+    head = _head(cmp)
     lines = [f"# {title or f'The same impacts at {head}'}", "",
              f"Generated by `erosim report spacing {first[0]} {second[0]} -o {output.name}`: the "
              f"{len(cmp['members'])} members of the sample (seed {cmp['seed']}, {cmp['alpha_deg']:g} deg) done in both "
-             f"records, `{cmp['records']['coarse']}` at {h['coarse']:g} um and `{cmp['records']['fine']}` at "
-             f"{h['fine']:g} um; each cell reads {head}.", "", *_table_lines(cmp), TURN_SIGN]
+             f"records, `{cmp['records']['coarse']}` at {h['coarse']} and `{cmp['records']['fine']}` at "
+             f"{h['fine']}; each cell reads {head}.", "", *_table_lines(cmp), TURN_SIGN]
     write_text_atomic(output, "\n".join(lines) + "\n")
     return output
 
@@ -209,8 +236,8 @@ def markdown_pooled(pairs: list[tuple[tuple[str, dict], tuple[str, dict]]], outp
     comparisons = [_ordered(a, b) for a, b in pairs]
     pooled = pool(comparisons)
     write_json_atomic(output.with_suffix(".json"), {"pooled": pooled, "samples": comparisons})
-    h = pooled["spacing_um"]
-    head = f"{h['coarse']:g} / {h['fine']:g} um"
+    h = pooled["targets"]
+    head = _head(pooled)
     names = " ".join(f"{a[0]} {b[0]}" for a, b in pairs)
     lines = [f"# {title or f'The same impacts at {head}, {len(pairs)} samples'}", "",
              f"Generated by `erosim report spacing {names} -o {output.name}`: {len(pairs)} samples at "
@@ -221,8 +248,8 @@ def markdown_pooled(pairs: list[tuple[tuple[str, dict], tuple[str, dict]]], outp
              f"- Tumbling (intervals: exact binomial): {describe_senses(pooled)}", _ratio_line(pooled), ""]
     for cmp in comparisons:
         lines += [f"## Seed {cmp['seed']}", "",
-                  f"`{cmp['records']['coarse']}` at {h['coarse']:g} um and `{cmp['records']['fine']}` at "
-                  f"{h['fine']:g} um, {len(cmp['members'])} members.", "", *_table_lines(cmp), ""]
+                  f"`{cmp['records']['coarse']}` at {h['coarse']} and `{cmp['records']['fine']}` at "
+                  f"{h['fine']}, {len(cmp['members'])} members.", "", *_table_lines(cmp), ""]
     lines.append(TURN_SIGN)
     write_text_atomic(output, "\n".join(lines) + "\n")
     return output

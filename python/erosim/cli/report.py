@@ -12,9 +12,9 @@ the measured figures, with its distributions and a JSON of the figures and of ev
 ``--members`` shares in other jobs or sessions).
 
 ``erosim report spacing COARSE.json FINE.json [C2 F2 ...] -o docs/NAME.md``: the members two
-sample records of one sample share, run at two spacings, side by side (what the finer spacing
-changes, impact by impact, where a whole sample at it costs too much); with pairs of several
-samples, also taken together.
+sample records of one sample share, run at two spacings (or at one spacing on a graded and a
+uniform target), side by side (what the finer spacing or the grading changes, impact by impact,
+where a whole sample at it costs too much); with pairs of several samples, also taken together.
 
 ``erosim report overview REPORT.json ... RECORD.json ... -o docs/validation.md``: the validation
 report, one page over the records kept in docs/: each goal of the validation against erosim's
@@ -36,7 +36,7 @@ def add_parser(sub):
     p.add_argument("kind", choices=["validation", "fidelity", "sample", "spacing", "overview"],
                    help="validation: one report in detail; fidelity: several rungs side by side; "
                         "sample: a sample_3d ensemble directory; spacing: two sample records of one sample at two "
-                        "spacings, member by member (pairs of several samples: also together); overview: the validation report over "
+                        "spacings, or graded and uniform at one, member by member (pairs of several samples: also together); overview: the validation report over "
                         "validate reports (the first is the stated rung) and sample records")
     p.add_argument("report", nargs="+",
                    help="JSON written by erosim validate (fidelity: one per rung; sample: the ensemble directory; "
