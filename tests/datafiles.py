@@ -29,6 +29,10 @@ SAMPLE_3D_SEEDED = {a: [WORKFLOWS / "sample_3d" / f"alumina_{a}deg_10um_seed{k}.
 # beside the 10 um records, and the 10 um scene of each
 SAMPLE_3D_5UM = {1: WORKFLOWS / "sample_3d" / "alumina_30deg.toml",
                  **{k: WORKFLOWS / "sample_3d" / f"alumina_30deg_5um_seed{k}.toml" for k in (2, 3)}}
+# the sample scenes on graded targets, each beside the uniform scene it grades
+SAMPLE_3D_GRADED = {WORKFLOWS / "sample_3d" / f"{g}.toml": WORKFLOWS / "sample_3d" / f"{u}.toml" for g, u in [
+    ("alumina_90deg_10um_graded", "alumina_90deg_10um"), ("alumina_30deg_10um_graded", "alumina_30deg_10um"),
+    ("alumina_30deg_5um_graded", "alumina_30deg")]}
 SAMPLE_3D_10UM_30DEG = {1: WORKFLOWS / "sample_3d" / "alumina_30deg_10um.toml",
                         **{k: WORKFLOWS / "sample_3d" / f"alumina_30deg_10um_seed{k}.toml" for k in (2, 3)}}
 # the 30 deg validation records of the three seeds (docs/): the particles each member struck

@@ -3,12 +3,13 @@ spacing at the surface, fine_depth_scales crater scales deep, above particles tw
 apart.  Sizes, the rendered input, the scene keys, and one impact against the uniform target."""
 
 import pytest
+from datafiles import SAMPLE_3D_GRADED
 
 from erosim.analysis.lammps_output import read_ave_time
 from erosim.inputs.render import render
 from erosim.samples.sample_file import spheres
 from erosim.spec.isolated import ISOLATED_FINE_DEPTH_SCALES, IsolatedImpact, Piece
-from erosim.spec.scene import parse_scene
+from erosim.spec.scene import load_scene, parse_scene
 from erosim.workflow import isolated, sample_impacts
 
 SPHERE = [Piece(**p) for p in spheres(1, 0, 100.0, 3800.0, subdivisions=1)[0]["pieces"]]
@@ -104,6 +105,23 @@ def test_a_sample_scene_grades_its_members_targets(tmp_path):
     assert {s.fine_depth_scales for s in _member_specs(default, tmp_path)} == {ISOLATED_FINE_DEPTH_SCALES}
     uniform = parse_scene(SAMPLE_SCENE.format(target="", sample=""))
     assert {s.graded for s in _member_specs(uniform, tmp_path)} == {False}
+
+
+@pytest.mark.parametrize("graded", sorted(SAMPLE_3D_GRADED), ids=lambda p: p.stem)
+def test_each_graded_sample_scene_is_its_uniform_scene_on_graded_targets(graded):
+    """The same sample, particles and speeds (the members compare one by one): the scene differs
+    from the uniform one in its name, description and coarse_factor alone."""
+    g, u = load_scene(graded), load_scene(SAMPLE_3D_GRADED[graded])
+    assert (g.target.coarse_factor, u.target.coarse_factor) == (2, 1)
+
+    def ungraded(scene):
+        d = scene.model_dump()
+        d["target"].pop("coarse_factor")
+        for key in ("name", "description"):
+            d["scene"].pop(key)
+        return d
+
+    assert ungraded(g) == ungraded(u)
 
 
 @pytest.mark.parametrize("target, sample, expected", [
