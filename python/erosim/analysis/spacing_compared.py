@@ -20,7 +20,11 @@ from ..workflow.rundir import write_json_atomic
 from .sample_report import SENSES, format_figure
 
 COMPARED = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
-            ("lip height (um)", "lip_um"), ("rebound speed (m/s)", "rebound_speed_mps")]
+            ("pile-up volume (um^3)", "pileup_volume_um3"), ("lip height (um)", "lip_um"),
+            ("rebound speed (m/s)", "rebound_speed_mps"),
+            # what each side costs: the step is the fine spacing's on both sides of a grading, so
+            # the particle count prices it (wall seconds depend on what else the machine ran)
+            ("target particles", "particles")]
 # What makes two records draws of one sample: the same powder seed, angle and size of sample ...
 SAME_SAMPLE_KEYS = ("seed", "alpha_deg", "members_planned")
 # ... and, member by member, the same particle: its id and its mass (which does not depend on the
