@@ -165,8 +165,8 @@ class IsolatedImpact(TargetPhysics):
         """Lengths along x (flight), y, z (documented in docs/scenes.md): across, the larger of
         the particle's size (a tumbling particle can strike with a second vertex) and twelve
         crater scales (the plastic zone), plus along x the sweep over the surface (two crater
-        scales of travel per unit cot(alpha)); depth six crater scales plus three spacings.
-        Whole, even numbers of spacings across so the lattice is symmetric about the impact
+        scales of travel per unit cot(alpha)); depth six crater scales plus three spacings (a
+        graded target: at least its fine band and three coarse layers).  Whole, even numbers of spacings across so the lattice is symmetric about the impact
         point; a graded target's sizes are whole numbers of its coarse spacing, so both lattices
         are."""
         dx = self.coarse_spacing_m
@@ -196,8 +196,9 @@ class IsolatedImpact(TargetPhysics):
         depth = self.target_size()[2]
         if not self.graded:
             return depth
+        rows_below = ABSORBING_ROWS_BELOW if self.boundary == "absorbing" else HELD_ROWS_BELOW
         return fine_band_depth(self.fine_depth_scales, self.crater_scale(), self.coarse_spacing_m, depth,
-                               "target_size_m", ABSORBING_ROWS_BELOW if self.boundary == "absorbing" else HELD_ROWS_BELOW)
+                               "target_size_m", rows_below)
 
     def lowest_vertex_m(self) -> np.ndarray:
         """The lowest vertex at launch, in the lab frame relative to the centroid: where the
@@ -237,7 +238,8 @@ class IsolatedImpact(TargetPhysics):
         lx, ly, lz = self.target_size()
         vp, vs = target.wave_speeds()
         return {**material, "MATERIAL": self.target_material, "BOUNDARY": self.boundary, "VP": vp, "VS": vs,
-                "DX": self.spacing_m, "DXC": self.coarse_spacing_m, "ZF": self.fine_depth(), "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
+                "DX": self.spacing_m, "DXC": self.coarse_spacing_m, "ZF": self.fine_depth(),
+                "LX": lx, "LY": ly, "LZ": lz, "HMAX": self.start_position_m()[2] + self.size_m(),
                 "MU": self.friction, "SURFACE": self.contact_surface,
                 "AV_ALPHA": self.viscosity_alpha, "AV_BETA": self.viscosity_beta, "TMAX": self.max_time_s,
                 "REST": self.rest_fraction, "TREST": self.rest_time_s(),
