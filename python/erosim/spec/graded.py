@@ -26,3 +26,22 @@ def fine_band_depth(scales: float, crater_scale: float, coarse_spacing: float, t
                          f"{rows_below} coarse spacings of the target's depth {target_depth:.6g} m; make it "
                          f"smaller or the target deeper ({depth_setting})")
     return fine
+
+
+def check_band_needs_grading(fine_depth_scales: float, default: float, coarse_factor: int) -> None:
+    """A band depth other than the default is a setting of a graded target only."""
+    if fine_depth_scales != default and coarse_factor == 1:
+        raise ValueError(f"fine_depth_scales = {fine_depth_scales} applies to a graded target only (coarse_factor 2)")
+
+
+class GradedTarget:
+    """What a spec with the fields ``coarse_factor`` and ``spacing_m`` knows of its grading."""
+
+    @property
+    def graded(self) -> bool:
+        """A graded target: the fine band at the surface, coarser particles below it."""
+        return self.coarse_factor != 1
+
+    @property
+    def coarse_spacing_m(self) -> float:
+        return self.coarse_factor * self.spacing_m

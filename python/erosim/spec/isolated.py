@@ -15,7 +15,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from ..samples.geometry import quat_matrix
-from .graded import ABSORBING_ROWS_BELOW, HELD_ROWS_BELOW, fine_band_depth
+from .graded import (ABSORBING_ROWS_BELOW, HELD_ROWS_BELOW, GradedTarget, check_band_needs_grading,
+                     fine_band_depth)
 from .target_physics import TargetPhysics
 
 # depth of a graded target's fine band, in crater scales: half the automatic target's depth
@@ -73,7 +74,7 @@ def check_lengths(values, name: str, count: str):
     return values
 
 
-class IsolatedImpact(TargetPhysics):
+class IsolatedImpact(GradedTarget, TargetPhysics):
     """An isolated 3D impact; SI units in the field names except the particle geometry (um)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
@@ -117,19 +118,8 @@ class IsolatedImpact(TargetPhysics):
 
     @model_validator(mode="after")
     def _band_needs_grading(self):
-        if self.fine_depth_scales != ISOLATED_FINE_DEPTH_SCALES and self.coarse_factor == 1:
-            raise ValueError(f"fine_depth_scales = {self.fine_depth_scales} applies to a graded target only "
-                             "(coarse_factor 2)")
+        check_band_needs_grading(self.fine_depth_scales, ISOLATED_FINE_DEPTH_SCALES, self.coarse_factor)
         return self
-
-    @property
-    def graded(self) -> bool:
-        """A graded target: the fine band at the surface, coarser particles below it."""
-        return self.coarse_factor != 1
-
-    @property
-    def coarse_spacing_m(self) -> float:
-        return self.coarse_factor * self.spacing_m
 
     # -- geometry -----------------------------------------------------------------------------
     def lab_vertices_m(self) -> list[np.ndarray]:

@@ -9,7 +9,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .graded import fine_band_depth
+from .graded import GradedTarget, check_band_needs_grading, fine_band_depth
 from .target_physics import DEFAULT_KERNEL, Kernel, TargetPhysics
 DATA = Path(__file__).resolve().parents[3] / "data"
 RHOMBOID_CASES = DATA / "rhomboid_impacts_al6061.csv"
@@ -22,7 +22,7 @@ CHECKPOINT_STEPS = 1000
 FINE_DEPTH_SCALES = 8.0
 
 
-class RhomboidImpact(TargetPhysics):
+class RhomboidImpact(GradedTarget, TargetPhysics):
     """Impact of a tool-steel rhombus on Al6061-T6; SI units in the field names."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
@@ -81,19 +81,8 @@ class RhomboidImpact(TargetPhysics):
         if self.coarse_factor != 1 and self.boundary != "held":
             raise ValueError(f"coarse_factor {self.coarse_factor} (a graded target) needs boundary 'held' (got "
                              f"'{self.boundary}': the absorbing sides would cross both spacings); use coarse_factor 1")
-        if self.fine_depth_scales != FINE_DEPTH_SCALES and self.coarse_factor == 1:
-            raise ValueError(f"fine_depth_scales = {self.fine_depth_scales} applies to a graded target only "
-                             "(coarse_factor 2)")
+        check_band_needs_grading(self.fine_depth_scales, FINE_DEPTH_SCALES, self.coarse_factor)
         return self
-
-    @property
-    def graded(self) -> bool:
-        """A graded target: the fine band at the surface, coarser particles below it."""
-        return self.coarse_factor != 1
-
-    @property
-    def coarse_spacing_m(self) -> float:
-        return self.coarse_factor * self.spacing_m
 
     def fine_depth(self) -> float:
         """Depth of the fine band of a graded target (the whole depth when uniform): fine_depth_scales
