@@ -121,8 +121,9 @@ def anchor_ids(ids: np.ndarray, height: np.ndarray, spacing: float, fine_depth: 
     """The particles that hold a target in place for the removal: its held base and, in a graded
     target (its surface at height 0, a fine band ``fine_depth`` deep above coarser particles;
     ``height`` is y in 2D, z in 3D), every particle below the band and the band's two lowest
-    rows, initially lower than 2.5 fine spacings above the band's floor.  The band is deeper than any crater, so nothing below it
-    comes loose, and the removal's links, sized by the fine spacing, need not span the coarse one."""
+    rows, initially lower than 2.5 fine spacings above the band's floor.  The band is deeper
+    than any crater, so nothing below it comes loose, and the removal's links, sized by the fine
+    spacing, need not span the coarse one."""
     ids = np.asarray(ids)
     base = held_base_ids(ids, height, spacing)
     if fine_depth is None:

@@ -250,8 +250,13 @@ def turn_against_first_contact(rows: list[dict]) -> dict:
 
 
 JOIN_KEYS = ("scene", "seed", "spacing_um", "alpha_deg", "members_planned", "coarse_factor", "fine_depth_scales")
-# what a record written before a key was kept had
-JOIN_DEFAULTS = {"coarse_factor": 1, "fine_depth_scales": None}
+# what a record written before a key was kept had: a uniform target
+RECORD_DEFAULTS = {"coarse_factor": 1, "fine_depth_scales": None}
+
+
+def record_setting(record: dict, key: str):
+    """A record's setting, or what records written before it was kept had (RECORD_DEFAULTS)."""
+    return record.get(key, RECORD_DEFAULTS.get(key))
 
 
 def joined_members(records: list[Path], own: dict, done: set[int]) -> tuple[dict[int, dict], dict[str, str], set]:
@@ -269,7 +274,7 @@ def joined_members(records: list[Path], own: dict, done: set[int]) -> tuple[dict
         if "member_figures" not in rec:
             raise ValueError(f"--join {path}: the record keeps no member figures (written before they were kept)")
         for key in JOIN_KEYS:
-            theirs, ours = rec.get(key, JOIN_DEFAULTS.get(key)), own.get(key, JOIN_DEFAULTS.get(key))
+            theirs, ours = record_setting(rec, key), record_setting(own, key)
             if theirs != ours:
                 raise ValueError(f"--join {path}: {key} = {theirs!r}, this sample's is {ours!r}; "
                                  "only shares of one sample join")

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..atomic import write_text_atomic
 from ..workflow.rundir import write_json_atomic
-from .sample_report import SENSES, format_figure
+from .sample_report import SENSES, format_figure, record_setting
 
 COMPARED = [("crater depth (um)", "depth_um"), ("crater volume (um^3)", "crater_volume_um3"),
             ("pile-up volume (um^3)", "pileup_volume_um3"), ("lip height (um)", "lip_um"),
@@ -34,7 +34,7 @@ MASS_RTOL = 1e-9
 
 def coarse_factor(record: dict) -> int:
     """The record's target grading: 2 for a graded target, 1 (records before grading) uniform."""
-    return int(record.get("coarse_factor") or 1)
+    return int(record_setting(record, "coarse_factor"))
 
 
 def target_label(record: dict) -> str:

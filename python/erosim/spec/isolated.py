@@ -156,9 +156,9 @@ class IsolatedImpact(GradedTarget, TargetPhysics):
         the particle's size (a tumbling particle can strike with a second vertex) and twelve
         crater scales (the plastic zone), plus along x the sweep over the surface (two crater
         scales of travel per unit cot(alpha)); depth six crater scales plus three spacings (a
-        graded target: at least its fine band and three coarse layers).  Whole, even numbers of spacings across so the lattice is symmetric about the impact
-        point; a graded target's sizes are whole numbers of its coarse spacing, so both lattices
-        are."""
+        graded target: at least its fine band and three coarse layers).  Whole, even numbers of
+        spacings across so the lattice is symmetric about the impact point; a graded target's
+        sizes are whole numbers of its coarse spacing, so both lattices are."""
         dx = self.coarse_spacing_m
         if self.target_size_m is not None:
             sx, sy, sz = self.target_size_m
