@@ -139,6 +139,7 @@ def test_a_graded_and_a_uniform_record_at_one_spacing_compare_graded_first(tmp_p
     assert coarse_and_fine(older, graded) == (graded, older)
     cmp = compare(graded, older)
     assert cmp["targets"] == {"coarse": "5 um graded", "fine": "5 um"}
+    assert cmp["coarse_factor"] == {"coarse": 2, "fine": 1}
     assert cmp["median_ratio_fine_over_coarse"]["depth_um"] == {"median": pytest.approx(1.0), "n": 4}
     out = tmp_path / "graded.md"
     assert cli(["report", "spacing", str(_write(tmp_path, "u.json", older)), str(_write(tmp_path, "g.json", graded)),

@@ -89,6 +89,7 @@ def compare(coarse: dict, fine: dict) -> dict:
     senses, ratios = _senses_moved(rows), _median_ratios(rows)
     return {"spacing_um": {"coarse": coarse["spacing_um"], "fine": fine["spacing_um"]},
             "targets": {"coarse": target_label(coarse), "fine": target_label(fine)},
+            "coarse_factor": {"coarse": coarse_factor(coarse), "fine": coarse_factor(fine)},
             "scenes": {"coarse": coarse.get("scene"), "fine": fine.get("scene")},
             "seed": coarse.get("seed"), "alpha_deg": coarse.get("alpha_deg"),
             "members": rows, "tumbling_moved": senses, "median_ratio_fine_over_coarse": ratios}
@@ -138,7 +139,8 @@ def pool(comparisons: list[dict]) -> dict:
         ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="exact") if n else None
         changed[s] = {"members": n, "changed": k,
                       "interval_95": None if ci is None else [float(ci.low), float(ci.high)]}
-    return {"spacing_um": first["spacing_um"], "targets": first["targets"], "alpha_deg": first["alpha_deg"],
+    return {"spacing_um": first["spacing_um"], "targets": first["targets"],
+            "coarse_factor": first["coarse_factor"], "alpha_deg": first["alpha_deg"],
             "seeds": seeds,
             "members": len(rows), "members_per_seed": {str(c["seed"]): len(c["members"]) for c in comparisons},
             "tumbling_moved": moved, "sense_changed": changed, "median_ratio_fine_over_coarse": _median_ratios(rows)}
@@ -198,8 +200,7 @@ def _table_lines(cmp: dict) -> list[str]:
 def _head(cmp: dict) -> str:
     """The two targets, "10 / 5 um" at two spacings or "10 um graded / 10 um"."""
     h, spacing = cmp["targets"], cmp["spacing_um"]
-    both_uniform = not any(label.endswith(" graded") for label in h.values())
-    if both_uniform:
+    if set(cmp["coarse_factor"].values()) == {1}:
         return f"{spacing['coarse']:g} / {spacing['fine']:g} um"
     return f"{h['coarse']} / {h['fine']}"
 
