@@ -48,6 +48,27 @@ def test_a_run_is_read_at_its_last_thermo_line(tmp_path):
     assert "1 us simulated per 40 s" in describe(p) and "energy -1.00 % (guard 2 %)" in describe(p)
 
 
+def test_a_sinking_erodent_in_contact_is_said_to_turn_where_its_fitted_speed_reaches_zero(tmp_path):
+    """ROWS: in contact from 0.5 us, -25 then -20 m/s 0.5 us apart, 10 m/s per us: zero 2 us
+    after the last line, 2000 steps of 1 ns, at 25 steps/s 80 s; the approach line (no
+    contact) is left out of the fit."""
+    p = run_progress(_run_dir(tmp_path, ROWS))
+    assert p.turn_in_us == pytest.approx(2.0) and p.turn_in_s == pytest.approx(80.0)
+    assert "turns in about 2 us, 80 s at its present deceleration" in describe(p)
+    # four lines in contact slowing unevenly (-24, -21, -20, -16 at 0..3 ns): the fit's slope is
+    # 2.5 m/s per ns, so -16 m/s turns in 6.4 ns
+    uneven = [(k, k * 1e-9, 1e-9, v, 0.0, 9, 0.0, 100.0, float(k)) for k, v in enumerate([-24.0, -21.0, -20.0, -16.0])]
+    assert run_progress(_run_dir(tmp_path, uneven, name="uneven")).turn_in_us == pytest.approx(6.4e-3)
+    leaving = [(*r[:3], -r[3], *r[4:]) for r in ROWS]                       # rising: it has turned
+    approaching = [(*r[:5], 0, *r[6:]) for r in ROWS]                       # not yet in contact
+    speeding = [ROWS[0], ROWS[2], (*ROWS[1][:1], 1.5e-6, *ROWS[1][2:])]     # -20 then -25: not slowing
+    for name, rows in (("leaving", leaving), ("approaching", approaching), ("speeding", speeding)):
+        q = run_progress(_run_dir(tmp_path, rows, name=name))
+        assert q.turn_in_us is None and "turns in" not in describe(q), name
+    stopped = _run_dir(tmp_path, ROWS, tail="ERROR: fix erodent: it passed through the target\n", name="stopped")
+    assert run_progress(stopped).turn_in_us is None
+
+
 def test_a_log_silent_for_long_is_reported_so(tmp_path):
     d = _run_dir(tmp_path, ROWS)
     p = run_progress(d, now=time.time() + SILENT_AFTER_S + 60)

@@ -6,8 +6,10 @@ no progress bar can say how long it has left.  What can be said, and what this r
 simulated time reached against the run's time limit (TMAX), the erodent's contacts and
 vertical speed now (approaching, in contact, leaving), the energy drift so far against the
 guard's tolerance, the step rate, the newest checkpoint, and how long ago the run last wrote.
-From these an upper bound on the time left follows (to TMAX at the current rate).
-Nothing here writes to the run directory."""
+From these an upper bound on the time left follows (to TMAX at the current rate), and, while
+the erodent is in contact and still sinking, when it turns: its vertical speed brought to zero
+at the deceleration of the last few thermo lines (a crater is about at its deepest there; the
+rebound and the run's end come after).  Nothing here writes to the run directory."""
 
 from __future__ import annotations
 
@@ -16,11 +18,15 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
+
 from ..analysis.lammps_output import read_thermo
 from ..inputs.render import index_variable
 from . import checkpoint
 from .last_frame import stop_reason
 
+# thermo lines (at most) of the latest part that the erodent's deceleration is fitted over
+TURN_FIT_LINES = 4
 # a run whose log has not grown for this long is reported as silent (killed, or stalled)
 SILENT_AFTER_S = 600.0
 # the states a run can be in, as status reports them
@@ -58,6 +64,8 @@ class RunProgress:
     checkpoint_age_s: float | None      # since the newest complete checkpoint was written
     silent_s: float | None              # since the latest log was last written
     at_most_s: float | None             # wall time to TMAX at the current step rate: an upper bound
+    turn_in_us: float | None = None     # simulated time until the sinking erodent's vertical speed is zero
+    turn_in_s: float | None = None      # the same in wall time at the current step rate
 
 
 def _variable(in_lammps: Path, name: str) -> float | None:
@@ -93,6 +101,29 @@ def lammps_running_in(run_dir: Path) -> bool:
 def _last(table: dict, name: str) -> float | None:
     column = table.get(name)
     return float(column[-1]) if column is not None and len(column) else None
+
+
+def _vertical_speed(table: dict):
+    """The erodent's vertical speed column: v_evy in 2D inputs, v_evz in 3D ones."""
+    return table.get("v_evy", table.get("v_evz"))
+
+
+def turn_in_s(table: dict) -> float | None:
+    """Simulated seconds until the erodent's vertical speed reaches zero, at the deceleration
+    fitted (least squares) over the last TURN_FIT_LINES thermo lines in which it was in
+    contact; None unless it is in contact, sinking and slowing down."""
+    vy, t, contacts = _vertical_speed(table), table.get("Time"), table.get("f_ero[5]")
+    if vy is None or t is None or contacts is None:
+        return None
+    tail = [(float(a), float(b)) for a, b, c in zip(t[-TURN_FIT_LINES:], vy[-TURN_FIT_LINES:],
+                                                     contacts[-TURN_FIT_LINES:]) if c > 0]
+    if len(tail) < 2 or contacts[-1] <= 0 or tail[-1][1] >= 0.0:
+        return None
+    times, speeds = np.array(tail).T
+    if np.ptp(times) <= 0.0:
+        return None
+    deceleration = np.polyfit(times, speeds, 1)[0]
+    return float(-speeds[-1] / deceleration) if deceleration > 0.0 else None
 
 
 def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
@@ -142,16 +173,18 @@ def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
     if state in ("running", "not running here") and rate and dt and t is not None and t_max is not None:
         at_most = max(0.0, (t_max - t) / dt / rate)
     contacts = _last(latest, "f_ero[5]")
+    turn = turn_in_s(latest) if state in ("running", "not running here", "paused", "stalled") else None
     return RunProgress(
         run_dir=str(run_dir), state=state, stop_reason=reason, parts=max(1, len(logs)),
         step=None if step is None else int(step), time_us=None if t is None else 1e6 * t,
         max_time_us=None if t_max is None else 1e6 * t_max,
         contacts=None if contacts is None else int(contacts),
-        erodent_vy_mps=_last(latest, "v_evy") if "v_evy" in latest else _last(latest, "v_evz"),
+        erodent_vy_mps=_last({"v": _vertical_speed(latest)}, "v"),
         energy_drift_percent=drift, energy_tolerance_percent=None if etol is None else 100.0 * etol,
         dt_s=dt, steps_per_s=rate, wall_s=sum(w for w in walls if w is not None) if any(w is not None for w in walls) else None,
         checkpoint_age_s=None if newest is None else now - newest.stat().st_mtime,
-        silent_s=silent, at_most_s=at_most)
+        silent_s=silent, at_most_s=at_most, turn_in_us=None if turn is None else 1e6 * turn,
+        turn_in_s=turn / dt / rate if turn is not None and dt and rate else None)
 
 
 def as_dict(progress: RunProgress) -> dict:
@@ -182,6 +215,9 @@ def describe(p: RunProgress) -> str:
     if p.steps_per_s:
         per_us = _duration(1e-6 / p.dt_s / p.steps_per_s) if p.dt_s else None
         parts.append(f"{p.steps_per_s:.3g} steps/s" + (f" (1 us simulated per {per_us})" if per_us else ""))
+    if p.turn_in_us is not None:
+        wall = f", {_duration(p.turn_in_s)}" if p.turn_in_s is not None else ""
+        parts.append(f"turns in about {p.turn_in_us:.3g} us{wall} at its present deceleration")
     if p.at_most_s is not None:
         parts.append(f"at most {_duration(p.at_most_s)} left (to TMAX)")
     if p.state in ("silent", "stalled", "paused", "not running here"):
