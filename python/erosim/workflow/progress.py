@@ -103,16 +103,16 @@ def _last(table: dict, name: str) -> float | None:
     return float(column[-1]) if column is not None and len(column) else None
 
 
-def _vertical_speed(table: dict):
-    """The erodent's vertical speed column: v_evy in 2D inputs, v_evz in 3D ones."""
-    return table.get("v_evy", table.get("v_evz"))
+def _vertical_speed_column(table: dict) -> str:
+    """The name of the erodent's vertical speed column: v_evy in 2D inputs, v_evz in 3D ones."""
+    return "v_evy" if "v_evy" in table else "v_evz"
 
 
-def turn_in_s(table: dict) -> float | None:
+def simulated_time_to_turn_s(table: dict) -> float | None:
     """Simulated seconds until the erodent's vertical speed reaches zero, at the deceleration
     fitted (least squares) over the last TURN_FIT_LINES thermo lines in which it was in
     contact; None unless it is in contact, sinking and slowing down."""
-    vy, t, contacts = _vertical_speed(table), table.get("Time"), table.get("f_ero[5]")
+    vy, t, contacts = table.get(_vertical_speed_column(table)), table.get("Time"), table.get("f_ero[5]")
     if vy is None or t is None or contacts is None:
         return None
     tail = [(float(a), float(b)) for a, b, c in zip(t[-TURN_FIT_LINES:], vy[-TURN_FIT_LINES:],
@@ -173,13 +173,13 @@ def run_progress(run_dir: str | Path, now: float | None = None) -> RunProgress:
     if state in ("running", "not running here") and rate and dt and t is not None and t_max is not None:
         at_most = max(0.0, (t_max - t) / dt / rate)
     contacts = _last(latest, "f_ero[5]")
-    turn = turn_in_s(latest) if state in ("running", "not running here", "paused", "stalled") else None
+    turn = simulated_time_to_turn_s(latest) if state in ("running", "not running here", "paused", "stalled") else None
     return RunProgress(
         run_dir=str(run_dir), state=state, stop_reason=reason, parts=max(1, len(logs)),
         step=None if step is None else int(step), time_us=None if t is None else 1e6 * t,
         max_time_us=None if t_max is None else 1e6 * t_max,
         contacts=None if contacts is None else int(contacts),
-        erodent_vy_mps=_last({"v": _vertical_speed(latest)}, "v"),
+        erodent_vy_mps=_last(latest, _vertical_speed_column(latest)),
         energy_drift_percent=drift, energy_tolerance_percent=None if etol is None else 100.0 * etol,
         dt_s=dt, steps_per_s=rate, wall_s=sum(w for w in walls if w is not None) if any(w is not None for w in walls) else None,
         checkpoint_age_s=None if newest is None else now - newest.stat().st_mtime,
